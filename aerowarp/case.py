@@ -203,23 +203,39 @@ class GridSpec:
                             low=0.5, high=1000.0)
     max_stretch: float = param(1.2, doc="Largest ratio of neighbouring spacings.",
                                low=1.0, high=2.0, low_open=True)
-    far_field: str = param("paper", doc="Upper and lower boundaries: 'paper' (phi_z = 0) or "
-                           "'nonreflecting' (phi_z -+ M phi_t = 0, first-order outgoing waves; "
-                           "the same as 'paper' for steady flow).",
-                           choices=("paper", "nonreflecting"))
+    far_field: str = param("nonreflecting", doc="Upper and lower boundaries: 'nonreflecting' "
+                           "(phi_z -+ M phi_t = 0, first-order outgoing waves) or 'paper' "
+                           "(phi_z = 0, the paper's walls, which reflect unsteady waves back "
+                           "to the wing like a wind tunnel's: docs/flow-solver.md). The same "
+                           "for steady flow.", choices=("nonreflecting", "paper"))
 
 
 @dataclass(frozen=True, kw_only=True)
 class TimeSpec:
-    """[time]: time stepping (flow-solver issue)."""
-    dt: float = param(0.02, unit="c/U", doc="Time step in tau; a forced motion takes "
-                      "round(2 pi / (k dt)) steps per cycle (at least 16).", low=0.0,
-                      low_open=True, high=10.0)
+    """[time]: time stepping (second-order backward differences in tau = t U / c)."""
+    dt: float | None = param(None, unit="c/U", doc="Time step in tau. With a prescribed motion "
+                             "give dt or steps_per_cycle, not both (dt is rounded to a whole "
+                             "number of steps a cycle, at least 16; default 64 steps a cycle).",
+                             low=0.0, low_open=True, high=10.0)
+    steps_per_cycle: int | None = param(None, doc="Time steps in one cycle of the prescribed "
+                                        "motion (default 64 when dt is not given).",
+                                        low=8, high=1_000_000)
     steps: int = param(0, doc="Number of unsteady steps (free runs, the aeroelastic issue).",
                        low=0, high=10_000_000)
-    subiterations: int = param(0, doc="Extra dual-time sub-iterations per step (each one "
-                               "factored iteration; 0 = one pass). Low Mach numbers need "
-                               "about 20 for the second-order time accuracy.", low=0, high=200)
+    scheme: str = param("dual", doc="'dual': dual-time sub-iterations, time-accurate to "
+                        "second order when converged; 'af': the classic non-iterated AF step "
+                        "(one factored iteration with the physical theta), which needs many "
+                        "more steps a cycle (docs/flow-solver.md).", choices=("dual", "af"))
+    subiterations: int = param(0, doc="Dual-time sub-iterations a step; 0 = automatic: whole "
+                               "cycles of the pseudo-time sequence until the last correction "
+                               "of phi is below subiteration_tolerance times its change over "
+                               "the step (at most max_subiterations). A count that ends above "
+                               "the tolerance draws a warning with the error it leaves.",
+                               low=0, high=1000)
+    subiteration_tolerance: float = param(1e-3, doc="The automatic rule's bound on the last "
+                                          "correction, per change of phi over the step.",
+                                          low=0.0, low_open=True, high=1.0)
+    max_subiterations: int = param(96, doc="Cap of the automatic rule.", low=6, high=1000)
     steady_steps: int = param(2000, doc="Most steps of the steady march.", low=0, high=10_000_000)
     steady_tolerance: float = param(1e-8, doc="Steady march stops when the max residual is below "
                                     "this.", low=0.0, low_open=True)
@@ -447,7 +463,21 @@ def _build(cls, table: dict, where: str, fail):
     return obj
 
 
+def _check_time(case: Case, fail) -> None:
+    tm, m = case.time, case.motion
+    if tm.dt is not None and tm.steps_per_cycle is not None and m.kind != "none":
+        fail("time.steps_per_cycle", tm.steps_per_cycle, "give either time.dt or "
+             "time.steps_per_cycle for a prescribed motion, not both")
+    if tm.steps_per_cycle is not None and m.kind == "none":
+        fail("time.steps_per_cycle", tm.steps_per_cycle, "needs a prescribed [motion] (a cycle "
+             "to divide); give time.dt instead")
+    if tm.scheme == "af" and tm.subiterations > 0:
+        fail("time.subiterations", tm.subiterations, "must be 0 with time.scheme = 'af' (the "
+             "non-iterated step takes one iteration; use 'dual' to sub-iterate)")
+
+
 def _check_case(case: Case, fail) -> None:
+    _check_time(case, fail)
     if case.body_alone:
         if case.grid.span == "2d":
             fail("grid.span", case.grid.span, "a body alone needs span = 'full' or 'half'")
@@ -577,5 +607,8 @@ def case_format_markdown() -> str:
                 "`camber` only for `naca4`.",
                 "- A `[body]` of a cylinder type has `0 < nose_length < length`; `kind = 'table'` "
                 "needs `stations` and `radii` of equal length.",
-                "- Prescribed `[motion]` other than `none` needs `reduced_frequency > 0`.", ""])
+                "- Prescribed `[motion]` other than `none` needs `reduced_frequency > 0`.",
+                "- With a prescribed `[motion]`, `time.dt` and `time.steps_per_cycle` exclude "
+                "each other; `steps_per_cycle` needs a motion.",
+                "- `time.scheme = 'af'` takes no `subiterations`.", ""])
     return "\n".join(out)

@@ -76,12 +76,18 @@ def cmd_run(args) -> int:
         b = summary["body"]
         print(f"body: normal force {b['normal_force']:.5f} {b['normal_force_units']}, "
               f"CN on the largest section {b['CN_on_max_section']:.5f}")
-    if "forced" in summary and not case.body_alone:
+    if "forced" in summary:
         f = summary["forced"]
-        print(f"forced {f['kind']} k = {f['reduced_frequency']:g}: |CL| {f['CL_magnitude']:.4f} "
-              f"{f['units']} at {f['CL_phase_deg']:.2f} deg, |CM| {f['CM_magnitude']:.4f} at "
-              f"{f['CM_phase_deg']:.2f} deg")
-    print(f"wrote {out}/ (summary.json, surface, sections, history, figures) in "
+        steps = (f"{f['steps_per_cycle']} steps a cycle, {f['subiterations_per_step']:.1f} "
+                 f"sub-iterations a step" if f["scheme"] == "dual" else
+                 f"{f['steps_per_cycle']} steps a cycle, non-iterated AF")
+        if case.body_alone:
+            print(f"forced {f['kind']} k = {f['reduced_frequency']:g} ({steps})")
+        else:
+            print(f"forced {f['kind']} k = {f['reduced_frequency']:g} ({steps}): first harmonic "
+                  f"|CL| {f['CL_magnitude']:.4f} {f['units']} at {f['CL_phase_deg']:.2f} deg, "
+                  f"|CM| {f['CM_magnitude']:.4f} at {f['CM_phase_deg']:.2f} deg")
+    print(f"wrote {out}/ ({', '.join(summary['files'])}, figures) in "
           f"{summary['wall_seconds']:.1f} s on {device}")
     return 0
 
@@ -138,9 +144,16 @@ def main(argv=None) -> int:
     from .run import RunError
     from .structure import ModalModelError
 
+    import warnings
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"aerowarp: warning: {message}", file=sys.stderr)
+
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = show
+            return args.func(args)
     except (CaseError, GridError, DeviceError, RunError, ModalModelError) as exc:
         print(f"aerowarp: error: {exc}", file=sys.stderr)
         return 2

@@ -53,3 +53,50 @@ def tsp_coefficients(mach: float, coefficients: str = "ames", gamma: float = 1.4
     else:
         F = G = H = 0.0
     return TSPCoefficients(mach, m2, 2.0 * m2, 1.0 - m2, F, G, H, coefficients)
+
+
+@dataclass(frozen=True)
+class FreeStream:
+    """Dimensional free stream, SI: speed U (m/s), density rho (kg/m^3), dynamic pressure
+    q = rho U^2 / 2 (Pa), speed of sound a (m/s), at Mach M = U / a."""
+    mach: float
+    velocity: float
+    density: float
+    speed_of_sound: float
+
+    @property
+    def dynamic_pressure(self) -> float:
+        return 0.5 * self.density * self.velocity ** 2
+
+    @classmethod
+    def from_dynamic_pressure(cls, mach: float, dynamic_pressure: float,
+                              speed_of_sound: float) -> "FreeStream":
+        """q and a (SI) fix U = M a and rho = 2 q / U^2."""
+        u = mach * speed_of_sound
+        return cls(mach, u, 2.0 * dynamic_pressure / (u * u), speed_of_sound)
+
+    @classmethod
+    def from_altitude(cls, mach: float, altitude_m: float) -> "FreeStream":
+        """The 1976 standard atmosphere at geometric altitude ``altitude_m`` (the
+        ``ambiance`` package), -5 km to 80 km."""
+        from ambiance import Atmosphere
+        atm = Atmosphere(altitude_m)
+        a = float(atm.speed_of_sound[0])
+        return cls(mach, mach * a, float(atm.density[0]), a)
+
+    @classmethod
+    def from_velocity(cls, mach: float, velocity: float, density: float) -> "FreeStream":
+        """U and rho (SI); a = U / M."""
+        return cls(mach, velocity, density, velocity / mach)
+
+    @classmethod
+    def from_case(cls, flow) -> "FreeStream | None":
+        """From a case's [flow] (its ``units``); None if it gives no dimensional state."""
+        from .units import length_to_si, pressure_to_si
+        if flow.altitude is not None:
+            return cls.from_altitude(flow.mach, length_to_si(flow.altitude, flow.units))
+        if flow.dynamic_pressure is not None and flow.speed_of_sound is not None:
+            return cls.from_dynamic_pressure(flow.mach,
+                                             pressure_to_si(flow.dynamic_pressure, flow.units),
+                                             length_to_si(flow.speed_of_sound, flow.units))
+        return None

@@ -6,17 +6,27 @@ complex amplitudes per unit motion amplitude (magnitude and phase, lead +),
 so that Re(X e^{i k tau}) is the response to q = Re(e^{i k tau}) up to the
 phase of the sine: the motion itself is projected the same way, and X is the
 ratio of the two projections.
+
+The motion, the sectional loads of every step and the Fourier sums of Cp over the
+last cycle are kernels driven by the device clock and step counter (step hooks of
+the solver), so a step is one replayed graph; the host reads the flow only at
+checks (finite?) every ``check_every`` steps and once at the end.
 """
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import warp as wp
 
 from .analysis.theory import first_harmonic
-from .kernels import tsp as K
+from .kernels import loads as KL
+from .kernels import motion as KM
+from .solver import NonFiniteFlowError, TimeStep
+
+__all__ = ["ForcedResponse", "run_forced_motion", "subiteration_warning"]
 
 
 @dataclass
@@ -31,24 +41,83 @@ class ForcedResponse:
     cl_harmonic: np.ndarray  # (ny,) complex cl per unit q (per radian of pitch, per chord of plunge)
     cm_harmonic: np.ndarray  # (ny,)
     cp_harmonic: np.ndarray  # (2, nx, ny) complex Cp upper, lower per unit q
+    time_step: TimeStep | None = None
+    steps_per_cycle: int = 0
+    subiterations: float = 0.0   # mean sub-iterations a step over the last cycle
+    convergence: float = 0.0     # median last correction / change over the step, last cycle
 
     def magnitude_phase(self, x):
         return np.abs(x), np.degrees(np.angle(x))
 
 
+# What an unconverged step costs in accuracy, measured on the 2-D flat plate of
+# cases/validation/plate_pitch_m01.toml (M 0.1, k 0.5, 40 points on the chord; section 6
+# of scripts/validate_flow.py writes these tables into docs/validation/flow.md).
+# Dual time, 64 steps a cycle, fixed sub-iteration counts against converged ones: the
+# median ratio of the last correction to the step's change of phi over the last cycle,
+# the error of |cl| (fraction) and of its phase (deg).
+SUBITERATION_ERRORS = ((1.5e-4, -0.0014, -0.09), (6.1e-4, -0.0050, -0.33),
+                       (3.2e-3, -0.0104, -0.67), (1.5e-2, -0.026, -1.6), (9.0e-2, -0.059, -2.8),
+                       (0.20, -0.090, -4.0), (0.67, -0.37, -10.7), (1.0, -0.97, -18.6))
+# The non-iterated AF step against Theodorsen: steps a cycle, |cl| error, phase error.
+AF_ERRORS = ((64, -0.253, -12.8), (128, -0.131, -6.2), (256, -0.096, -4.3),
+             (512, -0.054, -3.3), (1024, -0.017, -1.7), (2048, 0.001, -0.5))
+AF_STEPS_PER_CYCLE = 1024  # fewer draw a warning
+
+
+def _interpolate(table, x, log: bool = True):
+    t = np.array(table, dtype=float)
+    f = np.log if log else (lambda v: v)
+    x = min(max(x, t[0, 0]), t[-1, 0])
+    return float(np.interp(f(x), f(t[:, 0]), t[:, 1])), float(np.interp(f(x), f(t[:, 0]), t[:, 2]))
+
+
+def subiteration_warning(ratio: float, time_step: TimeStep, subiterations: float,
+                         steps_per_cycle: int) -> str | None:
+    """A warning when a step is left unconverged (dual time: the last correction above
+    the automatic rule's tolerance; AF: fewer than AF_STEPS_PER_CYCLE steps a cycle),
+    naming the error that left on the flat plate; None when converged."""
+    if time_step.scheme == "af":
+        if steps_per_cycle >= AF_STEPS_PER_CYCLE:
+            return None
+        mag, ph = _interpolate(AF_ERRORS, steps_per_cycle)
+        return (f"time.scheme = 'af' with {steps_per_cycle} steps a cycle: the non-iterated step "
+                f"left the unsteady lift of the 2-D flat plate (k 0.5) {abs(100 * mag):.0f} % low "
+                f"and {abs(ph):.1f} deg late at this step count; take {AF_STEPS_PER_CYCLE} or more "
+                "steps a cycle, or use time.scheme = 'dual'")
+    if not ratio > time_step.tolerance:
+        return None
+    mag, ph = _interpolate(SUBITERATION_ERRORS, ratio)
+    why = (f"{subiterations:.0f} sub-iterations a step" if not time_step.automatic else
+           f"the cap of {time_step.max_subiterations} sub-iterations")
+    return (f"with {why} the last correction is still {100 * ratio:.3g} % of the change of phi "
+            f"over a step (the automatic rule stops below {100 * time_step.tolerance:g} %); on the "
+            f"2-D flat plate such a ratio leaves the unsteady lift about {abs(100 * mag):.1f} % "
+            f"low and {abs(ph):.1f} deg late. Leave time.subiterations at 0 (automatic) or raise "
+            "time.max_subiterations")
+
+
 def run_forced_motion(solver, motion: str, amplitude: float, reduced_frequency: float,
-                      cycles: int = 3, steps_per_cycle: int = 64, subiterations: int = 24,
+                      cycles: int = 3, steps_per_cycle: int = 64, subiterations: int = 0,
                       pitch_axis: float = 0.25, mode_shape=None, moment_axis: float = 0.25,
-                      progress=None) -> ForcedResponse:
+                      progress=None, scheme: str = "dual", tolerance: float = TimeStep.tolerance,
+                      max_subiterations: int = TimeStep.max_subiterations,
+                      check_every: int | None = None) -> ForcedResponse:
     """March ``cycles`` periods of q = amplitude sin(k tau) and analyse the last one.
 
     ``motion``: "pitch" (amplitude in radians, nose up, about x = pitch_axis),
     "plunge" (chords, up +) or "mode" (``mode_shape`` = (h, dh/dx) arrays on the
-    cut). Sub-iterations cycle the steady ADI parameters (dual time).
+    cut). The time step (``scheme``, ``subiterations`` with 0 = automatic,
+    ``tolerance``, ``max_subiterations``) is :class:`aerowarp.solver.TimeStep`'s.
+    ``progress(step, total)`` is called after every step. Raises
+    :class:`aerowarp.solver.NonFiniteFlowError` (its ``state`` the last finite one) if
+    the flow goes non-finite, found within ``check_every`` steps.
     """
     k = float(reduced_frequency)
-    if k <= 0:
+    if not k > 0:
         raise ValueError("reduced_frequency must be > 0")
+    if steps_per_cycle < 4 or cycles < 1:
+        raise ValueError("steps_per_cycle must be >= 4 and cycles >= 1")
     if motion == "mode":
         if mode_shape is None:
             raise ValueError("motion 'mode' needs mode_shape = (h, dh/dx)")
@@ -58,29 +127,60 @@ def run_forced_motion(solver, motion: str, amplitude: float, reduced_frequency: 
         h, hx = solver.rigid_shapes(motion, pitch_axis)
     solver.set_motion_shapes(h, hx)
     dt = 2.0 * math.pi / k / steps_per_cycle
+    ts = solver.set_time_step(dt, scheme, subiterations, tolerance, max_subiterations)
     n = cycles * steps_per_cycle
     ny = solver.shape[1]
-    history = wp.zeros((n, ny, 2), dtype=wp.float64, device=solver.device)
-    pseudo = solver.adi_parameters()
-    tau0 = solver.time
-    taus = tau0 + dt * np.arange(1, n + 1)
-    q = amplitude * np.sin(k * (taus - tau0))
-    acc = wp.zeros((4,) + solver.shape[:2], dtype=wp.float64, device=solver.device)
-    for s in range(n):
-        # the motion at the new time level, set by a kernel (no host copy in the loop)
-        wp.launch(K.harmonic_motion_kernel, dim=1, inputs=[float(amplitude), k,
-                  float(taus[s] - tau0), solver.q, solver.q_dot], device=solver.device)
-        solver.step(dt, subiterations=subiterations, pseudo=pseudo)
-        solver.record_loads(history, s, moment_axis)
-        if s >= n - steps_per_cycle:  # Fourier sums of Cp over the last cycle, on the device
-            ph = k * taus[s]
-            wgt = 2.0 / steps_per_cycle
-            wp.launch(K.harmonic_accumulate_kernel, dim=solver.shape[:2],
-                      inputs=[solver.cp_up, solver.cp_lo, wgt * math.cos(ph), wgt * math.sin(ph),
-                              acc], device=solver.device)
-        if progress is not None:
-            progress(s + 1, n)
+    dev = solver.device
+    history = wp.zeros((n, ny, 2), dtype=wp.float64, device=dev)
+    acc = wp.zeros((4,) + solver.shape[:2], dtype=wp.float64, device=dev)
+    tau0, step0 = solver.tau, solver.steps_taken
+    s, g = solver.state, solver.tsp_grid
+    amp = float(amplitude)
+    weight = 2.0 / steps_per_cycle
+
+    def motion_now():
+        wp.launch(KM.harmonic_motion_kernel, dim=1, inputs=[s.clock, amp, k, tau0, s.q, s.q_dot],
+                  device=dev)
+
+    def record():
+        solver.launch_surface_cp()
+        wp.launch(KL.section_loads_step_kernel, dim=ny, inputs=[
+            solver.cp_up, solver.cp_lo, g, solver.x_le, float(moment_axis), s.counters, step0,
+            history], device=dev)
+        wp.launch(KL.harmonic_accumulate_kernel, dim=solver.shape[:2], inputs=[
+            solver.cp_up, solver.cp_lo, s.clock, s.counters, step0 + n - steps_per_cycle, k,
+            weight, acc], device=dev)
+
+    solver.set_step_hooks(pre=[motion_now], post=[record])
+    check = check_every or max(1, min(16, steps_per_cycle // 4))
+    good, good_step = solver.save_state(), 0
+    try:
+        for step in range(1, n + 1):
+            solver.step()
+            if step % check == 0 or step == n:
+                if not solver.is_finite():
+                    exc = NonFiniteFlowError(
+                        f"forced {motion} (k = {k:g}, {steps_per_cycle} steps a cycle) went "
+                        f"non-finite between steps {good_step} and {step} (tau {tau0 + good_step * dt:.4g}"
+                        f" to {tau0 + step * dt:.4g}); hint: more steps a cycle "
+                        "(time.steps_per_cycle) or sub-iterations (time.subiterations = 0: "
+                        "automatic)")
+                    exc.state, exc.step = good, good_step
+                    raise exc
+                good.assign(solver.state)
+                good_step = step
+            if progress is not None:
+                progress(step, n)
+    finally:
+        solver.set_step_hooks()
+    used = solver.subiterations_used(steps_per_cycle)
+    subs, ratio = float(np.mean(used[:, 0])), float(np.median(used[:, 1]))
+    msg = subiteration_warning(ratio, ts, subs, steps_per_cycle)
+    if msg:
+        warnings.warn(msg, stacklevel=2)
     loads = history.numpy()
+    taus = tau0 + dt * np.arange(1, n + 1)
+    q = amp * np.sin(k * (taus - tau0))
     last = slice(n - steps_per_cycle, n)
     qh = first_harmonic(taus[last], q[last], k)
     clh = np.array([first_harmonic(taus[last], loads[last, j, 0], k) for j in range(ny)]) / qh
@@ -88,4 +188,4 @@ def run_forced_motion(solver, motion: str, amplitude: float, reduced_frequency: 
     a = acc.numpy()
     cph = np.stack([a[0] + 1j * a[1], a[2] + 1j * a[3]]) / qh
     return ForcedResponse(k, motion, amplitude, taus, q, loads[:, :, 0], loads[:, :, 1],
-                          clh, cmh, cph)
+                          clh, cmh, cph, ts, steps_per_cycle, subs, ratio)

@@ -61,59 +61,99 @@ def plot_grid(grid, path: str | Path, title: str = "") -> Path:
     return path
 
 
-def plot_run(out_dir, grid, cp_up, cp_lo, cl, cm, steady, forced=None, title: str = ""):
-    """Cp at stations, spanwise loads and convergence figures of a run."""
+def _zero_to_round_off(ax, values, scale: float = 1.0, tiny: float = 1e-10) -> None:
+    """A quantity that is zero to round-off (a non-lifting case's cl) gets a fixed axis and
+    a note, not an axis of 1e-17 that makes round-off look like data."""
+    v = np.asarray(values, dtype=float)
+    if v.size and np.all(np.isfinite(v)) and np.max(np.abs(v)) < tiny * scale:
+        ax.set_ylim(-scale, scale)
+        ax.text(0.5, 0.75, "zero (round-off)", transform=ax.transAxes, ha="center", va="center",
+                color="0.4")
+
+
+def plot_run(out_dir, grid, steady, forced=None, title: str = ""):
+    """Figures of a run, each titled with the state it shows: cp_stations.png (steady Cp),
+    cp_harmonic.png (first harmonic of Delta Cp, with a motion), span_loads.png (3-D:
+    steady and harmonic sectional loads), convergence.png (steady march) and
+    response.png (CL and the motion against tau)."""
+    from . import loads as L
     plt = _pyplot()
     out = Path(out_dir)
     stations = np.nonzero(grid.span_mask)[0]
     pick = stations if stations.size <= 4 else stations[np.linspace(0, stations.size - 1, 4)
                                                           .round().astype(int)]
-    fig, axes = plt.subplots(1, len(pick), figsize=(4.2 * len(pick), 3.8), squeeze=False)
     on = (grid.xi > 0) & (grid.xi < 1)
+    where = (lambda j: "2-D section") if grid.span == "2d" else (lambda j: f"y = {grid.y[j]:.3f}")
+    fig, axes = plt.subplots(1, len(pick), figsize=(4.2 * len(pick), 3.8), squeeze=False)
     for ax, j in zip(axes[0], pick):
-        ax.plot(grid.xi[on], cp_up[on, j], "C0.-", label="upper")
-        ax.plot(grid.xi[on], cp_lo[on, j], "C3.-", label="lower")
+        ax.plot(grid.xi[on], steady.cp_upper[on, j], "C0.-", label="upper")
+        ax.plot(grid.xi[on], steady.cp_lower[on, j], "C3.-", label="lower")
         ax.invert_yaxis()
         ax.set_xlabel("x / c (local)")
         ax.set_ylabel("Cp")
-        ax.set_title(f"y = {grid.y[j]:.3f}")
+        ax.set_title(where(j))
         ax.grid(alpha=0.3)
     axes[0][0].legend()
-    fig.suptitle(f"{title}: surface pressure")
+    fig.suptitle(f"{title}: steady surface pressure")
     fig.tight_layout()
     fig.savefig(out / "cp_stations.png", dpi=110)
     plt.close(fig)
 
-    ncol = 2 if forced is None else 4
-    fig, axes = plt.subplots(1, ncol, figsize=(4.2 * ncol, 3.6))
-    y = grid.y[stations]
-    axes[0].plot(y, cl[stations], "o-")
-    axes[0].set_ylabel("cl (steady)")
-    axes[1].plot(y, cm[stations], "o-")
-    axes[1].set_ylabel("cm (steady)")
     if forced is not None:
-        axes[2].plot(y, np.abs(forced.cl_harmonic[stations]), "o-", label="|cl|")
-        axes[2].plot(y, np.abs(forced.cm_harmonic[stations]), "s-", label="|cm|")
-        axes[2].set_ylabel(f"first harmonic per unit q (k = {forced.reduced_frequency:g})")
-        axes[2].legend()
-        axes[3].plot(y, np.degrees(np.angle(forced.cl_harmonic[stations])), "o-", label="cl")
-        axes[3].plot(y, np.degrees(np.angle(forced.cm_harmonic[stations])), "s-", label="cm")
-        axes[3].set_ylabel("phase (deg, lead +)")
-        axes[3].legend()
-    for ax in axes:
-        ax.set_xlabel("y / c")
-        ax.grid(alpha=0.3)
-    fig.suptitle(f"{title}: spanwise loads")
-    fig.tight_layout()
-    fig.savefig(out / "span_loads.png", dpi=110)
-    plt.close(fig)
+        per = "per radian" if forced.motion == "pitch" else "per chord"
+        dcp = forced.cp_harmonic[1] - forced.cp_harmonic[0]
+        fig, axes = plt.subplots(2, len(pick), figsize=(4.2 * len(pick), 6.4), squeeze=False,
+                                 sharex=True)
+        for n, j in enumerate(pick):
+            axes[0][n].plot(grid.xi[on], np.abs(dcp[on, j]), "C0.-")
+            axes[1][n].plot(grid.xi[on], np.degrees(np.angle(dcp[on, j])), "C1.-")
+            axes[0][n].set_title(where(j))
+            axes[1][n].set_xlabel("x / c (local)")
+            for ax in (axes[0][n], axes[1][n]):
+                ax.grid(alpha=0.3)
+        axes[0][0].set_ylabel(f"|Delta Cp| {per}")
+        axes[1][0].set_ylabel("phase, deg (lead +)")
+        fig.suptitle(f"{title}: first harmonic of Delta Cp, {forced.motion} at "
+                     f"k = {forced.reduced_frequency:g} (last cycle)")
+        fig.tight_layout()
+        fig.savefig(out / "cp_harmonic.png", dpi=110)
+        plt.close(fig)
+
+    if grid.span != "2d":  # a 2-D section has one station: its loads are in the summary
+        ncol = 2 if forced is None else 4
+        fig, axes = plt.subplots(1, ncol, figsize=(4.2 * ncol, 3.6))
+        y = grid.y[stations]
+        axes[0].plot(y, steady.cl[stations], "o-")
+        axes[0].set_ylabel("cl, steady")
+        _zero_to_round_off(axes[0], steady.cl[stations])
+        axes[1].plot(y, steady.cm[stations], "o-")
+        axes[1].set_ylabel("cm, steady")
+        _zero_to_round_off(axes[1], steady.cm[stations])
+        if forced is not None:
+            axes[2].plot(y, np.abs(forced.cl_harmonic[stations]), "o-", label="|cl|")
+            axes[2].plot(y, np.abs(forced.cm_harmonic[stations]), "s-", label="|cm|")
+            axes[2].set_ylabel(f"first harmonic {per} (k = {forced.reduced_frequency:g})")
+            axes[2].legend()
+            axes[3].plot(y, np.degrees(np.angle(forced.cl_harmonic[stations])), "o-", label="cl")
+            axes[3].plot(y, np.degrees(np.angle(forced.cm_harmonic[stations])), "s-", label="cm")
+            axes[3].set_ylabel("first-harmonic phase, deg (lead +)")
+            axes[3].legend()
+        for ax in axes:
+            ax.set_xlabel("y / c")
+            ax.grid(alpha=0.3)
+        fig.suptitle(f"{title}: spanwise loads")
+        fig.tight_layout()
+        fig.savefig(out / "span_loads.png", dpi=110)
+        plt.close(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-    if steady.residual:
-        it, r = zip(*steady.residual)
+    st = steady.result
+    if st.residual:
+        it, r = zip(*st.residual)
         axes[0].semilogy(it, np.maximum(np.asarray(r), 1e-300))
-        _, g = zip(*steady.circulation)
+        _, g = zip(*st.circulation)
         axes[1].plot(it, g)
+        _zero_to_round_off(axes[1], g, scale=1e-3)
     axes[0].set_xlabel("iteration")
     axes[0].set_ylabel("max |R|")
     axes[1].set_xlabel("iteration")
@@ -124,6 +164,21 @@ def plot_run(out_dir, grid, cp_up, cp_lo, cl, cm, steady, forced=None, title: st
     fig.tight_layout()
     fig.savefig(out / "convergence.png", dpi=110)
     plt.close(fig)
+
+    if forced is not None:
+        CL, _ = L.total_loads(grid, forced.cl, forced.cm)
+        fig, ax = plt.subplots(figsize=(8, 3.6))
+        ax.plot(forced.tau, CL, "C0-", label="CL")
+        ax.set_xlabel("tau = t U / c")
+        ax.set_ylabel("CL")
+        ax2 = ax.twinx()
+        ax2.plot(forced.tau, forced.q, "C3--", lw=0.8, label=f"q ({forced.motion})")
+        ax2.set_ylabel(f"q ({'rad' if forced.motion == 'pitch' else 'chords'})")
+        ax.grid(alpha=0.3)
+        ax.set_title(f"{title}: response to {forced.motion} at k = {forced.reduced_frequency:g}")
+        fig.tight_layout()
+        fig.savefig(out / "response.png", dpi=110)
+        plt.close(fig)
 
 
 def plot_body_cp(body_surface, path: str | Path, title: str = "", stations: int = 4) -> Path:

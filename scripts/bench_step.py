@@ -8,10 +8,11 @@ transonic switch is live.
 
     python scripts/bench_step.py [--devices cpu,cuda:0] [--small-only]
 
-Prints ns per grid point per iteration, split by kernel, for each device; on
-CUDA also the whole iteration replayed from a captured CUDA graph (no Python
-launch cost). Baseline in the same run: a plain device copy of one field
-(the memory-bandwidth floor of touching every point once).
+Prints ns per grid point per iteration, split by kernel (FlowSolver.iteration_launches,
+the list iterate() runs), for each device; also the whole iteration replayed from a
+captured graph (a CUDA graph, or Warp's CPU graph: no Python launch cost). Baseline in
+the same run: a plain device copy of one field (the memory-bandwidth floor of touching
+every point once).
 Cost: about two minutes on the 2-core CPU.
 """
 from __future__ import annotations
@@ -25,7 +26,6 @@ import warp as wp
 from aerowarp.case import parse_case
 from aerowarp.device import available_devices, init_warp
 from aerowarp.grid import build_grid
-from aerowarp.kernels import tsp as K
 from aerowarp.solver import FlowSolver
 from bench_tridiag import best_time  # the same timing rule in both benchmarks
 
@@ -68,42 +68,8 @@ def wing_body_text() -> str:
 
 
 def kernels_of(s: FlowSolver):
-    """The launches of FlowSolver.iterate, one callable each (same arrays, same order)."""
-    g, co, dev, sh = s.tsp_grid, s.coef, s.device, s.shape
-    parts = [
-        ("theta", lambda: wp.launch(K.theta_kernel, dim=sh[1], inputs=[
-            g.chord, co, 0.0, 0.0, s.theta, s.alpha, s.alpha_sup], device=dev)),
-        ("residual", lambda: wp.launch(K.residual_kernel, dim=sh, inputs=[
-            s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, co, s.w_up, s.w_lo, s.gam, s.theta, s.rhs,
-            s.res], device=dev)),
-    ]
-    if s.body_points is not None:
-        parts.append(("body residual", s.body_residual))
-    for axis, plan, source, src, d, sc in s._sweeps:
-        name = "xyz"[axis]
-        if axis == 0:
-            parts.append(("x-diagonals", lambda: wp.launch(K.x_diagonals_kernel, dim=sh, inputs=[
-                s.phi, g, co, s.theta, s.alpha, s.alpha_sup, s.a, s.b, s.c], device=dev)))
-        if axis == 2 and s.z_transposed:
-            from aerowarp.kernels.tridiag import transpose_first_to_last, transpose_last_to_first
-
-            def z_route(plan=plan, source=source, src=src, d=d, sc=sc):
-                transpose_last_to_first(s.rhs, s._rhs_t)
-                plan.launch(src, d, d, sc, source=source)
-                transpose_first_to_last(s._rhs_t, s.rhs)
-            parts.append(("z-lines (T)", z_route))
-            continue
-        parts.append((f"{name}-lines", lambda plan=plan, source=source, src=src, d=d, sc=sc:
-                      plan.launch(src, d, d, sc, source=source)))
-    parts += [
-        ("update", lambda: wp.launch(K.add_kernel, dim=sh, inputs=[s.phi, s.rhs], device=dev)),
-        ("downstream", lambda: wp.launch(K.downstream_kernel, dim=sh[1:], inputs=[
-            s.phi, s.phi_n, s.phi_n1, g, co], device=dev)),
-        ("wake", lambda: wp.launch(K.wake_kernel, dim=sh[1], inputs=[
-            s.phi, g, co, s.w_up, s.w_lo, s.gam_n, s.gam_n1, s.i_te, 1.0, s.gam, s.gam_te],
-            device=dev)),
-    ]
-    return parts
+    """The launches of one iteration: FlowSolver's own list (the same arrays, the same order)."""
+    return s.iteration_launches
 
 
 def main():
@@ -132,18 +98,18 @@ def main():
             n = grid.size
             rows = [(name, best_time(fn, args.reps, dev) / n * 1e9) for name, fn in kernels_of(s)]
             total = sum(t for _, t in rows)
-            whole = best_time(lambda: s.iterate(1.0, 30.0), args.reps, dev) / n * 1e9
+            whole = best_time(s.iterate, args.reps, dev) / n * 1e9
             copy = best_time(lambda: wp.copy(s.scratch, s.rhs), args.reps, dev) / n * 1e9
             print(f"{gname}: grid {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = {n:,} points")
             for name, t in rows:
                 print(f"  {name:14s} {t:9.3f}  {100 * t / total:5.1f} %")
             print(f"  {'sum of kernels':14s} {total:9.3f}")
             print(f"  {'iterate()':14s} {whole:9.3f}   (Python launches included)")
-            if wp.get_device(dev).is_cuda:
-                with wp.ScopedCapture(device=dev) as cap:
-                    s.iterate(1.0, 30.0)
-                graph = best_time(lambda: wp.capture_launch(cap.graph), args.reps, dev) / n * 1e9
-                print(f"  {'CUDA graph':14s} {graph:9.3f}   ({graph * n * 1e-3:.1f} us per iteration)")
+            # the same iteration replayed from a captured graph (CUDA graph, or Warp's CPU graph)
+            with wp.ScopedCapture(device=dev) as cap:
+                s.iterate()
+            graph = best_time(lambda: wp.capture_launch(cap.graph), args.reps, dev) / n * 1e9
+            print(f"  {'graph replay':14s} {graph:9.3f}   ({graph * n * 1e-3:.1f} us per iteration)")
             print(f"  {'copy baseline':14s} {copy:9.3f}   (one field, wp.copy)")
 
 
@@ -161,7 +127,7 @@ def body_cost(devices, reps):
         for name, c in (("without body", bare), ("with body", case)):
             s = FlowSolver(c, grid, device=dev)
             s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
-            times[name] = best_time(lambda: s.iterate(1.0, 30.0), reps, dev) / grid.size * 1e9
+            times[name] = best_time(s.iterate, reps, dev) / grid.size * 1e9
             if s.body_points is not None:
                 print(f"  body points {s.body_points.counts}")
                 rows = [(n, best_time(fn, reps, dev) / grid.size * 1e9) for n, fn in kernels_of(s)]

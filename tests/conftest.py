@@ -1,5 +1,6 @@
 """Shared fixtures: every Warp device found here (CPU always, CUDA when present)."""
 import os
+from pathlib import Path
 
 import pytest
 
@@ -8,6 +9,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 from aerowarp.device import available_devices  # noqa: E402
 
 DEVICES = available_devices()
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def pytest_report_header(config):

@@ -21,7 +21,6 @@ import numpy as np
 import pytest
 
 from aerowarp.analysis.theory import parabolic_arc_body_cp
-from aerowarp.body_surface import body_surface
 from aerowarp.grid import build_grid
 from aerowarp.problems import body_alone
 from aerowarp.solver import FlowSolver
@@ -40,8 +39,8 @@ def _steady(case, tol):
 @pytest.fixture(scope="module")
 def parabolic_arc_bodies():
     """Fineness 20 at M = 0.5, zero incidence, on 4 and 6 cells per maximum radius."""
-    return {cpr: body_surface(_steady(body_alone(fineness=20.0, cells_per_radius=cpr,
-                                                 **TEST_GRID), 1e-7))
+    return {cpr: _steady(body_alone(fineness=20.0, cells_per_radius=cpr,
+                                     **TEST_GRID), 1e-7).body_surface()
             for cpr in (4.0, 6.0)}
 
 
@@ -79,7 +78,7 @@ def test_ogive_cylinder_normal_force_slope():
     alpha = math.radians(1.0)
     s = _steady(body_alone("ogive_cylinder", fineness=10.0, alpha_deg=1.0, cells_per_radius=5.0,
                            **TEST_GRID), 1e-7)
-    bs = body_surface(s)
+    bs = s.body_surface()
     n = bs.normal_force()
     ratio = n / (2 * alpha * math.pi * np.maximum(bs.radius, 1e-30) ** 2)
     cylinder = (bs.x > 0.3) & (bs.x < 0.5)      # two diameters (0.2 L) of the cylinder

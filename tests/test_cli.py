@@ -79,8 +79,9 @@ def test_run_command_writes_every_result(tmp_path, capsys):
     for key in ("case", "mach", "grid_shape", "device", "steady", "forced", "wall_seconds"):
         assert key in summary
     assert summary["steady"]["CL"] > 0.0 and summary["forced"]["kind"] == "plunge"
-    for name in ("surface.npz", "surface.csv", "sections.csv", "history.csv", "cp_stations.png",
-                 "span_loads.png", "convergence.png"):
+    for name in ("surface.npz", "surface.csv", "sections.csv", "history.csv", "convergence.csv",
+                 "final_state.npz", "cp_stations.png", "cp_harmonic.png", "convergence.png",
+                 "response.png"):
         assert (out / name).stat().st_size > 0, name
     # no temporary files are left behind
     assert not list(out.glob(".*tmp*"))
@@ -97,22 +98,22 @@ def test_non_finite_run_stops_with_message_and_keeps_last_good_state(tmp_path, m
     out = tmp_path / "out"
     out.mkdir()
     (out / "earlier.txt").write_text("kept")
-    original = FlowSolver.iterate
+    original = FlowSolver.iterate_block
     count = {"n": 0}
 
-    def failing(self, *a, **k):
-        original(self, *a, **k)
-        count["n"] += 1
-        if count["n"] == 120:  # the flow blows up between two checks
+    def failing(self, n):
+        original(self, n)
+        count["n"] += n
+        if count["n"] - n < 120 <= count["n"]:  # the flow blows up between two checks
             self.phi.assign(np.full(self.shape, np.nan))
 
-    monkeypatch.setattr(FlowSolver, "iterate", failing)
+    monkeypatch.setattr(FlowSolver, "iterate_block", failing)
     with pytest.raises(RunError) as info:
         run_case(parse_case(RUN_CASE, "tiny.toml"), out, progress=False)
     msg = str(info.value)
     assert "non-finite" in msg and "iteration 150" in msg and "last_good_state.npz" in msg
     state = np.load(out / "last_good_state.npz")
-    assert int(state["iteration"]) == 100 and np.all(np.isfinite(state["phi"]))
+    assert str(state["where"]) == "iteration 100" and np.all(np.isfinite(state["phi"]))
     assert (out / "earlier.txt").read_text() == "kept"
 
 

@@ -43,18 +43,20 @@ def test_flat_plate_matches_theodorsen(motion, k, amplitude):
     assert abs(dphase) < 4.0, f"phase off by {dphase:.2f} deg"
 
 
+@pytest.mark.filterwarnings("ignore:with 24 sub-iterations")  # fixed counts on purpose
 def test_halving_the_time_step_cuts_the_error_about_fourfold():
     """Second-order backward differences: successive differences of the first
     harmonic at 32, 64, 128 steps per cycle shrink by about 4 (k = 0.5 pitch)."""
     x = []
     for spc in (32, 64, 128):
         r = run_forced_motion(plate(20), "pitch", math.radians(1.0), 0.5, cycles=2,
-                              steps_per_cycle=spc)
+                              steps_per_cycle=spc, subiterations=24)
         x.append(r.cl_harmonic[0])
     ratio = abs(x[0] - x[1]) / abs(x[1] - x[2])
     assert 3.0 < ratio < 5.5, f"error ratio {ratio:.2f}"
 
 
+@pytest.mark.filterwarnings("ignore:with 6 sub-iterations")  # an identity at any convergence
 def test_cp_harmonics_integrate_to_the_lift_harmonic():
     r = run_forced_motion(plate(20), "plunge", 0.01, 1.0, cycles=1, steps_per_cycle=32,
                           subiterations=6)
@@ -78,11 +80,12 @@ def test_nonreflecting_far_field_reduces_boundary_reflection():
         s = FlowSolver(case, build_grid(case))
         s.set_motion_shapes(*s.rigid_shapes("plunge"))
         hist = wp.zeros((n, 1, 2), dtype=wp.float64, device=s.device)
+        s.set_time_step(dt, subiterations=6)
         for step in range(n):
             t = (step + 1) * dt
             s.q.assign(np.array([0.01 * np.sin(2 * t)]))
             s.q_dot.assign(np.array([0.02 * np.cos(2 * t)]))
-            s.step(dt, subiterations=6, pseudo=s.adi_parameters())
+            s.step()
             s.record_loads(hist, step)
         return hist.numpy()[:, 0, 0]
 

@@ -1,7 +1,7 @@
 """TSP kernels against a NumPy reference of the same discrete operators, each device.
 
 The reference below is an independent, vectorised transcription of the operator
-documented in aerowarp/kernels/tsp.py (faces, EO split, cut and wake), evaluated
+documented in aerowarp/kernels/ (structs, fluxes, cut: faces, EO split, cut and wake), evaluated
 on a small swept, tapered, asymmetric 3-D grid with a random potential large
 enough to make part of the field supersonic.
 """
@@ -11,8 +11,9 @@ import warp as wp
 
 from aerowarp.case import parse_case
 from aerowarp.grid import build_grid
-from aerowarp.kernels import tsp as K
-from aerowarp.kernels.tridiag import transpose_first_to_last, transpose_last_to_first
+from aerowarp.kernels import residual as KR
+from aerowarp.kernels import sweeps as KS
+from aerowarp.metrics import MASK_WAKE, MASK_WING
 from aerowarp.solver import BDF2, FlowSolver
 
 CASE = """
@@ -44,6 +45,7 @@ beyond_tip = 1.0
 plane_spacing = 0.1
 vertical = 1.0
 max_stretch = 1.5
+far_field = "paper"
 """
 
 
@@ -106,7 +108,7 @@ def body_face_fluxes(s, w_axis):
 def reference_residual(s, phi, phis, weights, dt, theta, w_axis=None):
     g, t = s.grid, s.coefficients
     nx, ny, nz = phi.shape
-    h = s._host
+    h = s.metrics
     ihx = np.r_[0, 1 / np.diff(g.xi), 0]
     ihy = np.r_[0, 1 / np.diff(g.y), 0]
     ihz = np.r_[0, 1 / np.diff(g.z), 0]
@@ -142,7 +144,7 @@ def reference_residual(s, phi, phis, weights, dt, theta, w_axis=None):
         fu = np.where(blocked, 0.0, fu)
     fhh = np.concatenate([np.zeros((1, ny, nz)), fu], axis=0)  # fhh[i] = face i - 1/2
     dx = np.zeros_like(phi)
-    iwx = h["inv_wx"]
+    iwx = h.inv_wx
     for i in range(1, nx - 1):
         dx[i] = (fc[i] - fc[i - 1] + fhh[i] - fhh[i - 1]) * iwx[i]
     # y faces jf = 1..ny-1
@@ -161,13 +163,13 @@ def reference_residual(s, phi, phis, weights, dt, theta, w_axis=None):
         dy = np.where(cut_y > 0, np.diff(gy, axis=1) / np.where(cut_y > 0, cut_y, 1.0), dy)
     # z faces with the cut
     ku = g.k_upper
-    mask = h["mask"]
+    mask = h.mask
     hz = np.diff(phi, axis=2) * ihz[None, None, 1:-1]
     gam = s.gam.numpy()
-    hz[:, :, ku - 1] -= np.where(mask == K.MASK_WAKE, gam * ihz[ku], 0.0)
+    hz[:, :, ku - 1] -= np.where(mask == MASK_WAKE, gam * ihz[ku], 0.0)
     above = np.concatenate([hz, np.zeros((nx, ny, 1))], axis=2)
     below = np.concatenate([np.zeros((nx, ny, 1)), hz], axis=2)
-    wing = mask == K.MASK_WING
+    wing = mask == MASK_WING
     below[:, :, ku] = np.where(wing, s.w_up.numpy(), below[:, :, ku])
     above[:, :, ku - 1] = np.where(wing, s.w_lo.numpy(), above[:, :, ku - 1])
     if bp is not None:  # body faces carry phi_z = V_n n_z
@@ -185,6 +187,9 @@ def reference_residual(s, phi, phis, weights, dt, theta, w_axis=None):
     pt = (a[0] * phi + a[1] * p_n + a[2] * p_n1) / dt
     pxt = central(pt, g.xi, 0)
     r = c[None, :, None] * t.A * ptt + 2 * t.A * pxt - n_op
+    if s.case.grid.far_field == "nonreflecting":  # phi_z = -+ M phi_t on the top/bottom faces
+        for k in (0, nz - 1):
+            r[:, :, k] += c[None, :] * np.sqrt(t.A) * pt[:, :, k] / np.diff(zed)[k]
     rhs = -theta[None, :, None] * r
     rhs[0] = 0.0
     rhs[-1] = 0.0
@@ -205,9 +210,13 @@ x_nose = -1.5
                                                               "plane_spacing = 0.03")  # nz = 16: vector y-lanes
 
 
-@pytest.fixture(params=["wing", "wing-body"])
+CASES = {"wing": CASE, "wing-body": BODY_CASE,
+         "wing-nonreflecting": CASE.replace('far_field = "paper"', 'far_field = "nonreflecting"')}
+
+
+@pytest.fixture(params=list(CASES))
 def solver(device, request):
-    case = parse_case(CASE if request.param == "wing" else BODY_CASE)
+    case = parse_case(CASES[request.param])
     s = FlowSolver(case, build_grid(case), device=device)
     if request.param == "wing-body":
         assert s.body_points.counts["inside"] > 0 and s.body_points.counts["boundary"] > 0
@@ -221,14 +230,14 @@ def test_residual_matches_numpy_reference(solver, device):
     fields = [0.15 * rng.standard_normal(shape) for _ in range(4)]
     for arr, f in zip((s.phi, s.phi_n, s.phi_n1, s.phi_n2), fields):
         arr.assign(f)
-    s.gam.assign(np.where(s._host["mask"] == K.MASK_WAKE, rng.standard_normal(s.shape[:2]), 0.0))
+    s.gam.assign(np.where(s.metrics.mask == MASK_WAKE, rng.standard_normal(s.shape[:2]), 0.0))
     dt = 0.05
-    s._set_weights(BDF2, dt)
+    s.set_time_weights(BDF2, dt)
     theta = 1.0 / (s.grid.chord * s.coefficients.A * BDF2["b"][0] / dt**2)
     s.theta.assign(theta)
-    wp.launch(K.residual_kernel, dim=shape,
-              inputs=[s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.tsp_grid, s.coef, s.w_up, s.w_lo,
-                      s.gam, s.theta, s.rhs, s.res], device=device)
+    wp.launch(KR.residual_kernel, dim=shape,
+              inputs=[s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.tsp_grid, s.coef, s.scheme,
+                      s.w_up, s.w_lo, s.gam, s.theta, s.rhs, s.res], device=device)
     w_axis = None
     if s.body_points is not None:  # as FlowSolver.iterate: the body's part after the rest
         # a body in motion: pitch-rate-like Z_x + Z_tau varying along the axis, and other
@@ -238,7 +247,8 @@ def test_residual_matches_numpy_reference(solver, device):
         body_w = rng.standard_normal(shape[:2])
         body_w[:, int(np.argmin(np.abs(s.grid.y)))] = w_axis
         s.tsp_grid.body_w.assign(body_w)
-        s.body_residual()  # over the body's box only: the reference covers every point
+        dict(s.iteration_launches)["body residual"]()  # over the body's box only: the
+        # reference covers every point
     ref = reference_residual(s, *[f for f in fields[:1]], fields[1:], BDF2, dt, theta, w_axis)
     got = s.rhs.numpy()
     # the random field is supersonic on part of the faces: both branches are exercised
@@ -256,17 +266,15 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis):
     nx, ny, nz = s.shape
     theta = 0.05 + 0.1 * np.arange(ny) / ny
     s.theta.assign(theta)
+    dt = 0.05
+    s.set_time_weights(BDF2, dt)  # the time terms on: the non-reflecting rows are live
+    outer = np.sqrt(s.coefficients.A) * BDF2["a"][0] / dt if s.case.grid.far_field == "nonreflecting" else 0.0
     rng = np.random.default_rng(axis)
     d = rng.standard_normal(s.shape)
     s.rhs.assign(d)
-    for ax, plan, source, src, dv, sc in s._sweeps:
-        if ax == axis:
-            if ax == 2 and s.z_transposed:  # as FlowSolver.iterate on CUDA: transposed lines
-                transpose_last_to_first(s.rhs, s._rhs_t)
-                plan.launch(src, dv, dv, sc, source=source)
-                transpose_first_to_last(s._rhs_t, s.rhs)
-            else:
-                plan.launch(src, dv, dv, sc, source=source)
+    # the sweep as FlowSolver.iterate launches it (on CUDA: the transposed z route)
+    name = "y-lines" if axis == 1 else ("z-lines (T)" if s.z_transposed else "z-lines")
+    dict(s.iteration_launches)[name]()
     got = s.rhs.numpy()
     coords = g.y if axis == 1 else g.z
     inv_h = np.r_[0.0, 1.0 / np.diff(coords), 0.0]
@@ -287,7 +295,7 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis):
                     hi = np.where((bp.y_faces[i, 1:, k] != 0) | bp.inside[i, :, k], 0.0, hi)
                 ref[i, :, k] = np.linalg.solve(_tridiag(lo, hi), d[i, :, k])
     else:
-        wing = s._host["mask"] == K.MASK_WING
+        wing = s.metrics.mask == MASK_WING
         ku = g.k_upper
         for i in range(1, nx - 1):
             for j in range(ny):
@@ -296,10 +304,14 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis):
                 hi = theta[j] * g.chord[j] * inv_h[1:] / width
                 if wing[i, j]:  # the cut: no coupling across z = 0 on the wing
                     lo[ku], hi[ku - 1] = 0.0, 0.0
+                # non-reflecting top/bottom: phi_z = -+ M phi_t, its dphi part implicit
+                extra = np.zeros(nz)
+                extra[[0, -1]] = theta[j] * g.chord[j] / width[[0, -1]] * outer
                 if bp is not None:
                     lo = np.where((bp.z_faces[i, j, :-1] != 0) | bp.inside[i, j], 0.0, lo)
                     hi = np.where((bp.z_faces[i, j, 1:] != 0) | bp.inside[i, j], 0.0, hi)
-                ref[i, j] = np.linalg.solve(_tridiag(lo, hi), d[i, j])
+                    extra = np.where(bp.inside[i, j], 0.0, extra)
+                ref[i, j] = np.linalg.solve(_tridiag(lo, hi) + np.diag(extra), d[i, j])
     np.testing.assert_allclose(got, ref, rtol=1e-11, atol=1e-12)
 
 
@@ -316,7 +328,7 @@ def test_x_diagonals_match_numpy_reference(solver, device):
     rng = np.random.default_rng(7)
     phi = 0.15 * rng.standard_normal(s.shape)
     s.phi.assign(phi)
-    s._set_weights(BDF2, 0.05)
+    s.set_time_weights(BDF2, 0.05)
     nx, ny, nz = s.shape
     theta = 0.02 + 0.01 * np.arange(ny) / ny
     alpha = 0.3 + 0.1 * np.arange(ny) / ny
@@ -324,11 +336,11 @@ def test_x_diagonals_match_numpy_reference(solver, device):
     s.theta.assign(theta)
     s.alpha.assign(alpha)
     s.alpha_sup.assign(alpha_sup)
-    wp.launch(K.x_diagonals_kernel, dim=s.shape, inputs=[s.phi, s.tsp_grid, s.coef, s.theta,
+    wp.launch(KS.x_diagonals_kernel, dim=s.shape, inputs=[s.phi, s.tsp_grid, s.coef, s.theta,
               s.alpha, s.alpha_sup, s.a, s.b, s.c], device=device)
     a, b, c = s.a.numpy(), s.b.numpy(), s.c.numpy()
     ihx = np.r_[0, 1 / np.diff(g.xi), 0]
-    iw = s._host["inv_wx"]
+    iw = s.metrics.inv_wx
     ch = g.chord[None, :, None]
     xy = g.xi_y
     u = np.diff(phi, axis=0) * ihx[1:-1, None, None] / ch          # faces i+1/2, i = 0..nx-2

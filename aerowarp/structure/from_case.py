@@ -11,17 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..units import FOOT, PSI, SLUG, SLUG_PER_FT3
 from .fullspan import FullSpanPlate, full_span_modes
 from .modal import ModalModel, ModalModelError
 from .modal_io import AGARD445_MODE_FILE, load_modes, read_agard445_modes
 from .plate import Isotropic, Orthotropic, PlateFE, PlatePanel, PointMass
 
 __all__ = ["modal_model_from_case", "PSI", "SLUG", "SLUG_PER_FT3", "FOOT"]
-
-FOOT = 0.3048               # m
-PSI = 6894.757293168        # Pa
-SLUG = 14.593902937         # kg
-SLUG_PER_FT3 = SLUG / FOOT ** 3
 
 
 def modal_model_from_case(case) -> ModalModel:

@@ -55,27 +55,29 @@ class BodySurface:
     mach: float
     alpha: float = 0.0                 # radians
     motion: np.ndarray | None = None   # (nx,) Z_x + Z_tau of the body axis
+    phi_t: list | None = None          # phi_tau at the same points (None: steady)
 
     def normal_velocity(self, angle_deg: float) -> np.ndarray:
         """V_n = R' + sin(theta) (Z_x + Z_tau - alpha) along a generator, (nx,)."""
         w = 0.0 if self.motion is None else self.motion
         return self.slope + np.sin(np.radians(angle_deg)) * (w - self.alpha)
 
-    def generator(self, angle_deg: float):
-        """Surface phi along the generator at ``angle_deg`` (90 top, 0 side, -90
-        bottom), by periodic linear interpolation in theta at each station; NaN where
-        the station has no surface points."""
+    def generator(self, angle_deg: float, values: list | None = None):
+        """Surface phi (or ``values``, one array per station like ``phi``) along the
+        generator at ``angle_deg`` (90 top, 0 side, -90 bottom), by periodic linear
+        interpolation in theta at each station; NaN where the station has no surface
+        points."""
         a = np.radians(angle_deg)
         out = np.full(self.x.size, np.nan)
-        for i, (t, p) in enumerate(zip(self.theta, self.phi)):
+        for i, (t, p) in enumerate(zip(self.theta, self.phi if values is None else values)):
             if t.size >= 2:
                 tt = np.r_[t, t[0] + 2 * np.pi]
                 pp = np.r_[p, p[0]]
                 out[i] = np.interp((a - t[0]) % (2 * np.pi) + t[0], tt, pp)
         return out
 
-    def cp_generator(self, angle_deg: float, phi_t=None):
-        """Cp = -2 (phi_x + phi_tau) - R'^2 along a generator; ``phi_t`` optional (nx,)."""
+    def cp_generator(self, angle_deg: float):
+        """Cp = -2 (phi_x + phi_tau) - R'^2 along a generator (phi_tau from ``phi_t``)."""
         ps = self.generator(angle_deg)
         ds = np.full_like(ps, np.nan)
         x = self.x
@@ -85,8 +87,8 @@ class BodySurface:
                 ds[i] = _central(x[i - 1:i + 2], ps[i - 1:i + 2])
         vn = self.normal_velocity(angle_deg)
         cp = -2.0 * (ds - vn * self.slope) - self.slope ** 2
-        if phi_t is not None:
-            cp = cp - 2.0 * phi_t
+        if self.phi_t is not None:
+            cp = cp - 2.0 * self.generator(angle_deg, self.phi_t)
         return cp
 
     def cp_map(self, angles_deg) -> np.ndarray:
@@ -111,23 +113,24 @@ def _central(x3, f3):
             + (h0 / (h1 * (h0 + h1))) * f3[2])
 
 
-def body_surface(solver, phi: np.ndarray | None = None) -> BodySurface:
-    """The surface of ``solver``'s body from its potential (host copy of ``phi``)."""
-    bp = solver.body_points
-    if bp is None:
-        raise ValueError("this case has no [body]")
-    grid, body = solver.grid, solver.body
-    phi = solver.phi.numpy() if phi is None else phi
+def body_surface(grid, condition, phi: np.ndarray, alpha: float, mach: float,
+                 motion: np.ndarray | None = None, phi_t: np.ndarray | None = None) -> BodySurface:
+    """The surface of a body from the flow's potential.
+
+    ``condition``: the run's :class:`aerowarp.body.BodyCondition`; ``phi`` (nx, ny, nz)
+    host copy of the potential; ``alpha`` the incidence (radians); ``motion`` (nx, ny)
+    Z_x + Z_tau of the motion shapes (the solver's ``body_w``), None at rest;
+    ``phi_t`` (nx, ny, nz) phi_tau at the same level, None for steady flow.
+    """
+    bp, body = condition.points, condition.body
     nx, ny, nz = grid.shape
-    jc = int(np.argmin(np.abs(grid.y)))  # a station through the body (Cartesian: x(i) alone)
+    jc = condition.station  # a station through the body (Cartesian: x(i) alone)
     x = grid.x[:, jc]
     radius = body.radius_at(x)
     slope = body.slope_at(x)
-    gw = solver.tsp_grid.body_w.numpy()
-    w_motion = gw[:, jc] if gw.shape == (nx, ny) else np.zeros(nx)
-    alpha = np.radians(solver.case.flow.alpha_deg)
+    w_motion = np.zeros(nx) if motion is None else np.asarray(motion)[:, jc]
     y, z = grid.y, grid.z
-    thetas, phis = [], []
+    thetas, phis, rates = [], [], []
     for i in range(nx):
         R = radius[i]
         pts = []
@@ -137,19 +140,20 @@ def body_surface(solver, phi: np.ndarray | None = None) -> BodySurface:
             sgn = int(bp.z_faces[i, j, f])
             k = f if sgn > 0 else f - 1
             pts.append((y[j], sgn * np.sqrt(max(R * R - y[j] ** 2, 0.0)), phi[i, j, k],
-                        np.hypot(y[j], z[k]), 2))
+                        np.hypot(y[j], z[k]), 0.0 if phi_t is None else phi_t[i, j, k]))
         jf, kk = np.nonzero(bp.y_faces[i])
         for f, k in zip(jf, kk):
             sgn = int(bp.y_faces[i, f, k])
             j = f if sgn > 0 else f - 1
             pts.append((sgn * np.sqrt(max(R * R - z[k] ** 2, 0.0)), z[k], phi[i, j, k],
-                        np.hypot(y[j], z[k]), 1))
+                        np.hypot(y[j], z[k]), 0.0 if phi_t is None else phi_t[i, j, k]))
         if not pts or R <= 0.0:
             thetas.append(np.zeros(0))
             phis.append(np.zeros(0))
+            rates.append(np.zeros(0))
             continue
         a = np.array(pts)
-        ys, zs, pp, rp = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+        ys, zs, pp, rp, pt = a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4]
         nz_ = zs / R
         vn = slope[i] + nz_ * (w_motion[i] - alpha)
         ps = pp - vn * R * np.log(np.maximum(rp, R) / R)
@@ -157,8 +161,10 @@ def body_surface(solver, phi: np.ndarray | None = None) -> BodySurface:
         if grid.span == "half":  # mirror: (y, z) -> (-y, z)
             th = np.r_[th, np.arctan2(zs, -ys)]
             ps = np.r_[ps, ps]
+            pt = np.r_[pt, pt]
         th, idx = np.unique(np.round(th, 12), return_index=True)
         thetas.append(th)
         phis.append(ps[idx])
-    return BodySurface(x, radius, slope, thetas, phis, solver.case.flow.mach, alpha,
-                       w_motion.copy())
+        rates.append(pt[idx])
+    return BodySurface(x, radius, slope, thetas, phis, mach, alpha, w_motion.copy(),
+                       None if phi_t is None else rates)

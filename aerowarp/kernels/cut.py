@@ -1,0 +1,143 @@
+"""The wing/wake cut: tangency on the wing, the wake jump, the Kutta condition.
+
+The wing is a cut between the planes k_upper - 1 and k_upper (z = 0 midway): on
+the wing the face flux phi_z is the tangency condition of each side, phi_z(0+-) =
+dz+-/dx + dz/dtau; in the wake phi jumps by Gamma and phi_z is continuous
+([phi_z] = 0), the jump convected with the free stream (Gamma_t + Gamma_x = 0,
+so [Cp] = 0); elsewhere phi is continuous across z = 0.
+"""
+
+import warp as wp
+
+from .structs import MASK_WAKE, MASK_WING, TS_A0, TS_A1, TS_A2, TS_DT, TS_RELAX, TSPGrid, f64
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.func
+def z_flux_below(phi: wp.array3d(dtype=f64), g: TSPGrid, w_up: wp.array2d(dtype=f64),
+                 gam: wp.array2d(dtype=f64), i: int, j: int, k: int):
+    """phi_z on the face below point k (k - 1/2); the lower boundary face for k = 0."""
+    if k == 0:
+        return f64(0.0)  # zero flux; the non-reflecting term is added by outer_flux_term
+    if k == g.k_upper:
+        m = g.mask[i, j]
+        if m == MASK_WING:
+            return w_up[i, j]
+        if m == MASK_WAKE:
+            return (phi[i, j, k] - phi[i, j, k - 1] - gam[i, j]) * g.inv_hz[k]
+    return (phi[i, j, k] - phi[i, j, k - 1]) * g.inv_hz[k]
+
+
+@wp.func
+def z_flux_above(phi: wp.array3d(dtype=f64), g: TSPGrid, w_lo: wp.array2d(dtype=f64),
+                 gam: wp.array2d(dtype=f64), i: int, j: int, k: int):
+    """phi_z on the face above point k (k + 1/2)."""
+    if k + 1 >= phi.shape[2]:
+        return f64(0.0)
+    if k + 1 == g.k_upper:
+        m = g.mask[i, j]
+        if m == MASK_WING:
+            return w_lo[i, j]
+        if m == MASK_WAKE:
+            return (phi[i, j, k + 1] - phi[i, j, k] - gam[i, j]) * g.inv_hz[k + 1]
+    return (phi[i, j, k + 1] - phi[i, j, k]) * g.inv_hz[k + 1]
+
+
+@wp.func
+def surface_phi(phi: wp.array3d(dtype=f64), g: TSPGrid, w: wp.array2d(dtype=f64),
+                i: int, j: int, k: int):
+    """phi on plane k carried to z = 0 on wing points (by phi_z = w); the plane value elsewhere."""
+    if g.mask[i, j] == MASK_WING:
+        return phi[i, j, k] - g.z[k] * w[i, j]
+    return phi[i, j, k]
+
+
+@wp.func
+def surface_jump(phi: wp.array3d(dtype=f64), g: TSPGrid, w_up: wp.array2d(dtype=f64),
+                 w_lo: wp.array2d(dtype=f64), i: int, j: int):
+    """phi(0+) - phi(0-) at a wing point, each side carried to z = 0 by its phi_z."""
+    ku = g.k_upper
+    up = phi[i, j, ku] - g.z[ku] * w_up[i, j]
+    lo = phi[i, j, ku - 1] - g.z[ku - 1] * w_lo[i, j]
+    return up - lo
+
+
+@wp.kernel
+def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
+                w_up: wp.array2d(dtype=f64), w_lo: wp.array2d(dtype=f64),
+                gam_n: wp.array2d(dtype=f64), gam_n1: wp.array2d(dtype=f64),
+                i_te: wp.array(dtype=wp.int32), gam: wp.array2d(dtype=f64),
+                gam_te: wp.array(dtype=f64)):
+    """Kutta condition and wake: Gamma at the trailing edge, convected Gamma_t + Gamma_x = 0.
+
+    One thread per station j; ``i_te[j]`` is the last wing point (-1 off the wing).
+    """
+    j = wp.tid()
+    it = i_te[j]
+    if it < 1:
+        gam_te[j] = f64(0.0)
+        return
+    a0 = ts[TS_A0]
+    a1 = ts[TS_A1]
+    a2 = ts[TS_A2]
+    dt = ts[TS_DT]
+    # Gamma at the trailing edge = the jump at the last wing point (half a cell ahead of
+    # the edge). Extrapolating from two points amplifies the wake-to-edge feedback of
+    # the iteration (gain 1.5) and diverges at large theta; near the edge the jump is
+    # flat (the Kutta condition), so the error is small.
+    x1 = g.xi[it]
+    # under-relaxed towards the jump (relax = 1: no relaxation)
+    gte = gam_te[j] + ts[TS_RELAX] * (surface_jump(phi, g, w_up, w_lo, it, j) - gam_te[j])
+    gam_te[j] = gte
+    nx = phi.shape[0]
+    c = g.chord[j]
+    prev_x = f64(1.0)
+    prev_g = gte
+    prev2_x = x1
+    prev2_g = gte
+    for i in range(it + 1, nx):
+        if g.mask[i, j] != MASK_WAKE:
+            continue
+        xi_i = g.xi[i]
+        # second-order backward difference on the non-uniform points (prev2, prev, i)
+        h1 = xi_i - prev_x
+        h2 = prev_x - prev2_x
+        cg = (f64(2.0) * h1 + h2) / (h1 * (h1 + h2))
+        cp = -(h1 + h2) / (h1 * h2)
+        cpp = h1 / (h2 * (h1 + h2))
+        if i == it + 1:
+            cg = f64(1.0) / h1
+            cp = -f64(1.0) / h1
+            cpp = f64(0.0)
+        # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0
+        num = -(a1 * gam_n[i, j] + a2 * gam_n1[i, j]) / dt - (cp * prev_g + cpp * prev2_g) / c
+        den = a0 / dt + cg / c
+        gi = num / den
+        gam[i, j] = gi
+        prev2_x = prev_x
+        prev2_g = prev_g
+        prev_x = xi_i
+        prev_g = gi
+
+
+@wp.kernel
+def tangency_kernel(w_up_static: wp.array2d(dtype=f64), w_lo_static: wp.array2d(dtype=f64),
+                    shape_h: wp.array3d(dtype=f64), shape_hx: wp.array3d(dtype=f64),
+                    q: wp.array(dtype=f64), q_dot: wp.array(dtype=f64),
+                    w_up: wp.array2d(dtype=f64), w_lo: wp.array2d(dtype=f64),
+                    body_w: wp.array2d(dtype=f64)):
+    """phi_z(0+-) = dz+-/dx + dz/dt with z = z_static + sum_m q_m h_m(x, y).
+
+    shape_h[m] is the deflection of motion shape m (up +), shape_hx[m] its dx
+    (physical x). Pitch about x_p: h = -(x - x_p) per radian; plunge: h = 1.
+    body_w gets the motion part alone, Z_x + Z_tau, for the body condition
+    (the same shapes move the body axis).
+    """
+    i, j = wp.tid()
+    add = f64(0.0)
+    for m in range(q.shape[0]):
+        add += q[m] * shape_hx[m, i, j] + q_dot[m] * shape_h[m, i, j]
+    w_up[i, j] = w_up_static[i, j] + add
+    w_lo[i, j] = w_lo_static[i, j] + add
+    body_w[i, j] = add

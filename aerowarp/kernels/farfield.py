@@ -1,0 +1,48 @@
+"""Far-field boundaries.
+
+phi = 0 upstream (i = 0, identity rows); phi_x + phi_t = 0 downstream (i = nx-1),
+imposed after each iteration (the sweeps' intermediate results are not
+increments, so a boundary row inside one sweep would take the wrong one); zero
+normal flux on the spanwise boundaries; on the upper and lower ones either zero
+flux ('paper', Guruswamy & Tu Eq. 2c) or phi_z -+ M phi_t = 0 ('nonreflecting':
+first-order outgoing waves at normal incidence, after Whitlow, NASA TM-100523),
+the latter implicit in the z-sweep through ``TS_NONREFLECT``.
+"""
+
+import warp as wp
+
+from .structs import TS_A0, TS_A1, TS_A2, TS_DT, TSPCoef, TSPGrid, f64, time_derivative
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.func
+def outer_flux_term(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                    phi_n1: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
+                    ts: wp.array(dtype=f64), i: int, j: int, k: int):
+    """Non-reflecting upper/lower faces: phi_z = -M phi_t above the top point and
+    phi_z = +M phi_t below the bottom point; returns their contribution to
+    (flux_above - flux_below)."""
+    nz = phi.shape[2]
+    if g.nonreflecting == 0 or (k != 0 and k != nz - 1):
+        return f64(0.0)
+    pt = time_derivative(ts, phi, phi_n, phi_n1, i, j, k)
+    m = wp.sqrt(co.mach2)
+    out = f64(0.0)
+    if k == nz - 1:
+        out -= m * pt
+    if k == 0:
+        out -= m * pt
+    return out
+
+
+@wp.kernel
+def downstream_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                      phi_n1: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64)):
+    """phi_t + phi_x = 0 at i = nx-1 given the interior (phi_x = 0 for steady flow)."""
+    j, k = wp.tid()
+    i = phi.shape[0] - 1
+    dt = ts[TS_DT]
+    q = g.inv_hx[i] / g.chord[j]
+    num = q * phi[i - 1, j, k] - (ts[TS_A1] * phi_n[i, j, k] + ts[TS_A2] * phi_n1[i, j, k]) / dt
+    phi[i, j, k] = num / (ts[TS_A0] / dt + q)

@@ -1,0 +1,116 @@
+"""The time scheme's kernels: ADI/dual-time parameters, time levels, the update, counters.
+
+An iteration (a steady iteration or a sub-iteration of a time step) solves
+L_xi L_eta L_zeta dphi = -theta R with theta_j = 1 / (1/theta_p + c_j M^2 b0 / dt^2):
+the physical diagonal of the time terms plus a pseudo-time term 1/theta_p
+(dual time), taken from a device sequence indexed by the iteration counter so a
+captured step cycles it by itself. A step starts by shifting the time levels
+(copies, not pointer swaps, so a captured graph stays valid) and advancing the
+clock; the update closes an iteration and counts it.
+"""
+
+import warp as wp
+
+from .structs import (CT_ITER, CT_STEP, CT_SUB, TS_A0, TS_ALPHA_P, TS_B0, TS_DT, TS_NSEQ, TSPCoef,
+                      f64)
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.kernel
+def theta_kernel(chord: wp.array(dtype=f64), co: TSPCoef, ts: wp.array(dtype=f64),
+                 inv_pseudo: wp.array(dtype=f64), counters: wp.array(dtype=wp.int32),
+                 theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
+                 alpha_sup: wp.array(dtype=f64)):
+    """theta_j = 1 / (1/theta_p + c_j M^2 b0 / dt^2) and the delta_xi weights.
+
+    1/theta_p = inv_pseudo[counters[CT_ITER] % n], n = ts[TS_NSEQ] (0: the physical
+    step alone).
+    alpha_j is the physical phi_xt term; alpha_sup_j the pseudo-time one, applied
+    at near-sonic and supersonic points only (where the steady march needs it).
+    """
+    j = wp.tid()
+    dt = ts[TS_DT]
+    ip = inv_pseudo[counters[CT_ITER] % int(ts[TS_NSEQ])]
+    d = ip + chord[j] * co.mach2 * ts[TS_B0] / (dt * dt)
+    th = f64(1.0) / d
+    theta[j] = th
+    alpha[j] = th * f64(2.0) * co.mach2 * ts[TS_A0] / dt
+    alpha_sup[j] = th * ts[TS_ALPHA_P]
+
+
+@wp.kernel
+def update_kernel(phi: wp.array3d(dtype=f64), dphi: wp.array3d(dtype=f64),
+                  counters: wp.array(dtype=wp.int32)):
+    """phi += dphi; the first thread counts the iteration (the next one takes the next
+    pseudo-time parameter)."""
+    i, j, k = wp.tid()
+    phi[i, j, k] = phi[i, j, k] + dphi[i, j, k]
+    if i == 0 and j == 0 and k == 0:
+        counters[CT_ITER] = counters[CT_ITER] + 1
+        counters[CT_SUB] = counters[CT_SUB] + 1
+
+
+@wp.kernel
+def begin_step_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                      phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
+                      gam: wp.array2d(dtype=f64), gam_n: wp.array2d(dtype=f64),
+                      gam_n1: wp.array2d(dtype=f64), ts: wp.array(dtype=f64),
+                      clock: wp.array(dtype=f64), counters: wp.array(dtype=wp.int32)):
+    """Shift the time levels (n-2 <- n-1 <- n <- current) and advance the clock.
+
+    phi keeps the old level as the first guess of the new one. After this kernel
+    clock[0] is the new level's tau and counters[CT_STEP] counts it.
+    """
+    i, j, k = wp.tid()
+    phi_n2[i, j, k] = phi_n1[i, j, k]
+    phi_n1[i, j, k] = phi_n[i, j, k]
+    phi_n[i, j, k] = phi[i, j, k]
+    if k == 0:
+        gam_n1[i, j] = gam_n[i, j]
+        gam_n[i, j] = gam[i, j]
+    if i == 0 and j == 0 and k == 0:
+        clock[0] = clock[0] + ts[TS_DT]
+        counters[CT_STEP] = counters[CT_STEP] + 1
+        counters[CT_ITER] = 0
+        counters[CT_SUB] = 0
+
+
+@wp.kernel
+def subiteration_check_kernel(norms: wp.array(dtype=f64), counters: wp.array(dtype=wp.int32),
+                              tolerance: f64, max_subiterations: int,
+                              keep_going: wp.array(dtype=wp.int32)):
+    """keep_going = 1 while the last correction max |dphi| (norms[0]) is not below
+    tolerance x the change over the step max |phi - phi^n| (norms[1]) and fewer than
+    max_subiterations are done; 0 on a non-finite correction (the driver's check
+    reports it). norms[2] = their ratio; norms[0..1] are cleared for the next cycle."""
+    correction = norms[0]
+    change = norms[1]
+    ratio = f64(0.0)
+    if change > f64(0.0):
+        ratio = correction / change
+    elif correction > f64(0.0):
+        ratio = f64(1e308)
+    norms[2] = ratio
+    go = 1
+    if correction < tolerance * change or correction == f64(0.0):
+        go = 0
+    if counters[CT_SUB] >= max_subiterations or correction >= f64(1e300):
+        go = 0
+    keep_going[0] = go
+    norms[0] = f64(0.0)
+    norms[1] = f64(0.0)
+
+
+@wp.kernel
+def set_flag_kernel(flag: wp.array(dtype=wp.int32), value: int):
+    flag[0] = value
+
+
+@wp.kernel
+def log_subiterations_kernel(counters: wp.array(dtype=wp.int32), norms: wp.array(dtype=f64),
+                             log: wp.array2d(dtype=f64)):
+    """Row (step - 1) mod rows of ``log``: the step's sub-iterations and its last ratio."""
+    row = (counters[CT_STEP] - 1) % log.shape[0]
+    log[row, 0] = f64(counters[CT_SUB])
+    log[row, 1] = norms[2]

@@ -1,0 +1,159 @@
+"""Result files of a run (at the edge: nothing in a step imports this).
+
+Every file says which state it holds: ``steady`` (the converged steady flow),
+``harmonic`` (the first harmonic of the last cycle of a prescribed motion, complex,
+per unit motion amplitude: per radian of pitch, per chord of plunge) or the state
+at the end of the run (``final_state.npz``, every time level: a restart). Files are
+written whole (temporary file, then rename, :mod:`aerowarp.io`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import __version__
+from . import loads as L
+from .io import write_csv, write_json, write_npz
+
+__all__ = ["summary", "write_run", "write_state", "FILES"]
+
+# name -> what it holds (also written into summary.json)
+FILES = {
+    "summary.json": "run facts; steady and (with a motion) harmonic totals",
+    "surface.npz": "wing surface: steady Cp (cp_*_steady), steady phi, and with a motion the "
+                   "first-harmonic Cp per unit motion (cp_*_harmonic, complex)",
+    "surface.csv": "one row per wing point: steady Cp (and harmonic Delta Cp with a motion)",
+    "sections.csv": "one row per wing station: steady cl, cm (and their first harmonics)",
+    "convergence.csv": "steady march: iteration, max |R|, Gamma at the trailing edge",
+    "history.csv": "prescribed motion: tau, q, CL, CM at every step",
+    "body_surface.csv": "steady body Cp on the top, side and bottom generators, normal force",
+    "final_state.npz": "the flow state at the end of the run (every time level; a restart)",
+}
+
+
+def _complex_pair(z):
+    return float(abs(z)), float(math.degrees(np.angle(z)))
+
+
+def summary(case, solver, steady, forced) -> dict:
+    grid = solver.grid
+    st = steady.result
+    out = {
+        "aerowarp_version": __version__,
+        "case": case.case.name,
+        "case_file": case.path,
+        "device": solver.device,
+        "mach": case.flow.mach,
+        "alpha_deg": case.flow.alpha_deg,
+        "coefficients": case.flow.coefficients,
+        "far_field": case.grid.far_field,
+        "grid_shape": list(grid.shape),
+        "steady": {"state": "steady", "iterations": st.iterations, "converged": st.converged,
+                   "final_residual": st.residual[-1][1] if st.residual else None,
+                   "CL": steady.CL, "CM": steady.CM, "moment_axis": case.motion.pitch_axis},
+    }
+    if forced is not None:
+        m = case.motion
+        ts = forced.time_step
+        f = {"state": "first harmonic of the last cycle, per unit motion amplitude",
+             "kind": m.kind, "reduced_frequency": m.reduced_frequency, "amplitude": m.amplitude,
+             "units": "per radian" if m.kind == "pitch" else "per chord",
+             "steps_per_cycle": forced.steps_per_cycle, "dt": ts.dt, "cycles": m.cycles,
+             "scheme": ts.scheme, "subiterations_per_step": forced.subiterations,
+             "subiteration_ratio": forced.convergence}
+        if not case.body_alone:
+            CLh, CMh = L.total_loads(grid, forced.cl_harmonic, forced.cm_harmonic)
+            f["CL_magnitude"], f["CL_phase_deg"] = _complex_pair(CLh)
+            f["CM_magnitude"], f["CM_phase_deg"] = _complex_pair(CMh)
+        out["forced"] = f
+    if steady.body is not None:
+        bs = steady.body
+        normal = bs.normal_force()
+        on = bs.radius > 0
+        s_max = math.pi * float(bs.radius.max()) ** 2
+        n_end = float(normal[on][-1]) if on.any() else 0.0
+        out["body"] = {
+            "state": "steady",
+            "normal_force": n_end,
+            "normal_force_units": "per q c^2 (c: reference chord, body length for a body alone)",
+            "CN_on_max_section": n_end / s_max if on.any() else 0.0,
+            "max_section_area": s_max,
+            "points": solver.body_points.counts,
+        }
+    files = [n for n in FILES if n not in ("history.csv",) or forced is not None]
+    if case.body is None:
+        files.remove("body_surface.csv")
+    out["files"] = {n: FILES[n] for n in files}
+    return out
+
+
+def write_state(path, state, where: str) -> None:
+    """A :class:`aerowarp.solver.FlowState` as an NPZ file (arrays by name, and where)."""
+    write_npz(path, where=where, **state.numpy())
+
+
+def write_run(out, case, solver, steady, forced, summary_dict) -> None:
+    grid = solver.grid
+    x, wing = grid.x, grid.wing_mask
+    cpu, cpl = steady.cp_upper, steady.cp_lower
+    arrays = dict(xi=grid.xi, y=grid.y, z=grid.z, x=x, wing_mask=wing, cp_upper_steady=cpu,
+                  cp_lower_steady=cpl, phi_steady=steady.phi)
+    if forced is not None:
+        arrays.update(cp_upper_harmonic=forced.cp_harmonic[0],
+                      cp_lower_harmonic=forced.cp_harmonic[1])
+    write_npz(out / "surface.npz", **arrays)
+    ii, jj = np.nonzero(wing)
+    header = ["i", "j", "x", "y", "xi", "cp_upper_steady", "cp_lower_steady", "delta_cp_steady"]
+    rows = [[int(i), int(j), float(x[i, j]), float(grid.y[j]), float(grid.xi[i]),
+             float(cpu[i, j]), float(cpl[i, j]), float(cpl[i, j] - cpu[i, j])]
+            for i, j in zip(ii, jj)]
+    if forced is not None:
+        header += ["delta_cp_harmonic_magnitude", "delta_cp_harmonic_phase_deg"]
+        dh = forced.cp_harmonic[1] - forced.cp_harmonic[0]
+        for r, i, j in zip(rows, ii, jj):
+            r += list(_complex_pair(dh[i, j]))
+    write_csv(out / "surface.csv", header, rows)
+
+    stations = np.nonzero(grid.span_mask)[0]
+    header = ["y", "chord", "cl_steady", "cm_steady"]
+    rows = [[float(grid.y[j]), float(grid.chord[j]), float(steady.cl[j]), float(steady.cm[j])]
+            for j in stations]
+    if forced is not None:
+        header += ["cl_harmonic_magnitude", "cl_harmonic_phase_deg", "cm_harmonic_magnitude",
+                   "cm_harmonic_phase_deg"]
+        for r, j in zip(rows, stations):
+            r += [*_complex_pair(forced.cl_harmonic[j]), *_complex_pair(forced.cm_harmonic[j])]
+    write_csv(out / "sections.csv", header, rows)
+
+    st = steady.result
+    write_csv(out / "convergence.csv", ["iteration", "max_residual", "circulation_te"],
+              [(it, r, gm) for (it, r), (_, gm) in zip(st.residual, st.circulation)])
+    if forced is not None:
+        if case.body_alone:
+            write_csv(out / "history.csv", ["tau", "q"],
+                      [(float(t), float(q)) for t, q in zip(forced.tau, forced.q)])
+        else:
+            CL, CM = L.total_loads(grid, forced.cl, forced.cm)
+            write_csv(out / "history.csv", ["tau", "q", "CL", "CM"],
+                      [(float(t), float(q), float(a), float(b))
+                       for t, q, a, b in zip(forced.tau, forced.q, CL, CM)])
+    if steady.body is not None:
+        bs = steady.body
+        normal = bs.normal_force()
+        cps = bs.cp_map((90, 0, -90))
+        ok = (bs.radius > 0) & np.all(np.isfinite(cps), axis=0)
+        write_csv(out / "body_surface.csv", ["x", "radius", "cp_top", "cp_side", "cp_bottom",
+                                             "normal_force_forward_of_x"],
+                  [(float(bs.x[i]), float(bs.radius[i]), *map(float, cps[:, i]), float(normal[i]))
+                   for i in np.nonzero(ok)[0]])
+    write_state(out / "final_state.npz", solver.state,
+                f"end of the run, tau = {solver.tau:.6g}, step {solver.steps_taken}")
+    if case.output.figures:
+        from .plots import plot_body_cp, plot_run
+        if not case.body_alone:
+            plot_run(out, grid, steady, forced, title=case.case.name)
+        if steady.body is not None:
+            plot_body_cp(steady.body, out / "body_cp.png",
+                         title=f"{case.case.name}: body surface Cp, steady")
+    write_json(out / "summary.json", summary_dict)
