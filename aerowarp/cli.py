@@ -68,7 +68,9 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path(case.output.directory) / case.case.name
     summary = run_case(case, out, device=device, progress=not args.quiet)
     st = summary["steady"]
-    loads = "" if st["CL"] is None else f", CL {st['CL']:.5f}, CM {st['CM']:.5f}"
+    def fmt(v):  # no "-0.00000" for a load that is zero to round-off
+        return f"{v if abs(v) >= 5e-6 else 0.0:.5f}"
+    loads = "" if st["CL"] is None else f", steady CL {fmt(st['CL'])}, CM {fmt(st['CM'])}"
     print(f"case {case.case.name}: steady {st['iterations']} iterations, "
           f"{'converged' if st['converged'] else 'NOT converged'} "
           f"(max |R| {st['final_residual']:.2e}){loads}")

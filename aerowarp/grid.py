@@ -219,7 +219,8 @@ class Grid:
             f"y [{q['extent_y'][0]:.2f}, {q['extent_y'][1]:.2f}]  "
             f"z [{q['extent_z'][0]:.2f}, {q['extent_z'][1]:.2f}] chords",
             f"  minimum spacing  dx {q['min_dx']:.4g} (root {q['min_dx_root']:.4g})  "
-            f"dy {q['min_dy']:.4g}  dz {q['min_dz']:.4g} chords",
+            + (f"dy {q['min_dy']:.4g}  " if self.y.size > 1 else "dy - (2-D)  ")
+            + f"dz {q['min_dz']:.4g} chords",
             f"  largest stretching ratio  x {q['stretch_x']:.3f}  y {q['stretch_y']:.3f}  "
             f"z {q['stretch_z']:.3f}  (limit {self.max_stretch:g})",
             f"  shear  max |xi_y| {q['max_abs_xi_y']:.3f}",

@@ -37,28 +37,11 @@ far_field = "{far_field}"
 
 def naca65a_section_2d(mach: float, thickness: float = 0.10, points: int = 40,
                        coefficients: str = "ames", far: float = 20.0):
-    """A 2-D NACA 65A section (10 % by default) at zero incidence, the transonic
-    section of the time-stepping tests: points_on_chord = points, edge and plane spacing
-    0.5/points, boundaries ``far`` chords away, default (non-reflecting) far field."""
-    h = 0.5 / points
-    return parse_case(f"""
-[flow]
-mach = {mach}
-coefficients = "{coefficients}"
-[wing.right]
-tip_chord = 1.0
-semispan = 1.0
-section = "naca65a"
-thickness = {thickness}
-[grid]
-span = "2d"
-points_on_chord = {points}
-edge_spacing = {h}
-plane_spacing = {h}
-upstream = {far}
-downstream = {far}
-vertical = {far}
-""", f"naca65a{round(100 * thickness):03d}_m{mach:g}_{points}.toml")
+    """A 2-D NACA 65A section (10 % by default) at zero incidence, the transonic section of
+    the time-stepping tests, on :func:`airfoil_2d`'s grid with the default (non-reflecting)
+    far field."""
+    return airfoil_2d(mach, "naca65a", thickness, 0.0, points, coefficients, far,
+                      far_field="nonreflecting")
 
 
 def rectangular_wing_ar5(points: int = 30, semispan_points: int = 14, tip_spacing: float = 0.15,

@@ -41,8 +41,9 @@ from .kernels import loads as KL
 from .kernels import residual as KR
 from .kernels import sweeps as KS
 from .kernels import timestep as KT
-from .kernels.structs import (CT_ITER, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_NONREFLECT,
-                              TS_NSEQ, TS_RELAX, TS_SIZE, TSPCoef)
+from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
+                              TS_NONREFLECT, TS_NSEQ, TS_OUTER_M, TS_REGULAR, TS_RELAX, TS_SIZE,
+                              TSPCoef)
 from .kernels.tridiag import (line_view, plan_lines, stored_diagonals, stored_source,
                               transpose_first_to_last, transpose_last_to_first)
 from .metrics import device_grid, grid_metrics
@@ -211,7 +212,8 @@ class FlowSolver:
             phi=zeros(self.shape), phi_n=zeros(self.shape), phi_n1=zeros(self.shape),
             phi_n2=zeros(self.shape), gam=zeros((nx, ny)), gam_n=zeros((nx, ny)),
             gam_n1=zeros((nx, ny)), gam_te=zeros(ny), q=zeros(1), q_dot=zeros(1),
-            clock=zeros(2), counters=zeros(CT_SIZE, wp.int32))
+            clock=zeros(2), counters=wp.array(np.eye(CT_SIZE, dtype=np.int32)[CT_REST],
+                                              device=dev))  # the zero flow is at rest
         self.scheme = zeros(TS_SIZE)  # the time step's weights (configuration)
         self.rhs, self.res = zeros(self.shape), zeros(self.shape)
         self.a, self.b, self.c, self.scratch = (zeros(self.shape) for _ in range(4))
@@ -404,17 +406,21 @@ class FlowSolver:
                   device=self.device)
 
     # ------------------------------------------------------------ the time scheme
-    def _write_scheme(self, weights, dt: float, alpha_pseudo: float, pseudo) -> None:
-        """Time weights, dt, alpha_p and the pseudo-time sequence (theta_p; inf: none)
-        into the device arrays (the state, clock and counters included, is kept)."""
+    def _write_scheme(self, weights, dt: float, alpha_pseudo: float, pseudo, first=None) -> None:
+        """Time weights (``first``: those of a step from rest, default the same), dt,
+        alpha_p and the pseudo-time sequence (theta_p; inf: none) into the device arrays
+        (the state, clock and counters included, is kept)."""
         ts = np.zeros(TS_SIZE)
-        ts[TS_A0:TS_A0 + 3] = weights["a"]
-        ts[TS_A0 + 3:TS_A0 + 7] = weights["b"]
+        w = np.r_[weights["a"], weights["b"]]
+        ts[TS_A0:TS_A0 + 7] = w
+        ts[TS_REGULAR:TS_REGULAR + 7] = w
+        ts[TS_FIRST:TS_FIRST + 7] = w if first is None else np.r_[first["a"], first["b"]]
         ts[TS_DT] = dt
         ts[TS_ALPHA_P] = alpha_pseudo
         ts[TS_RELAX] = 1.0
         if self.tsp_grid.nonreflecting == 1:
-            ts[TS_NONREFLECT] = math.sqrt(self.coefficients.A) * ts[TS_A0] / dt
+            ts[TS_OUTER_M] = math.sqrt(self.coefficients.A)
+        ts[TS_NONREFLECT] = ts[TS_OUTER_M] * ts[TS_A0] / dt
         pseudo = np.asarray(pseudo, dtype=float).ravel()
         if not 1 <= pseudo.size <= PSEUDO_CAPACITY:
             raise ValueError(f"pseudo-time sequence of {pseudo.size}: 1 to {PSEUDO_CAPACITY} values")
@@ -439,21 +445,23 @@ class FlowSolver:
         ts = TimeStep(float(dt), scheme, int(subiterations), float(tolerance),
                       int(max_subiterations))
         self.time_step = ts
-        if ts.scheme == "af":
-            self._write_scheme(BDF2, ts.dt, 0.0, [math.inf])
-        else:
-            self._write_scheme(BDF2, ts.dt, 0.0, self.adi_parameters())
+        pseudo = [math.inf] if ts.scheme == "af" else self.adi_parameters()
+        self._write_scheme(BDF2, ts.dt, 0.0, pseudo, first=BDF1)
         self._graphs.pop("step", None)
         return ts
 
     def start_from_rest(self) -> None:
         """Make the current state the whole past (the flow was at rest in it before tau):
-        the earlier time levels become copies of phi and of Gamma."""
+        the earlier time levels become copies of phi and of Gamma, and the next step is
+        taken from rest (first-order weights: its history is one level)."""
         s = self.state
         for a in (s.phi_n, s.phi_n1, s.phi_n2):
             wp.copy(a, s.phi)
         for a in (s.gam_n, s.gam_n1):
             wp.copy(a, s.gam)
+        c = s.counters.numpy().copy()
+        c[CT_REST] = 1
+        s.counters.assign(c)
 
     def set_step_hooks(self, pre=(), post=()) -> None:
         """Launch callables run in every step: ``pre`` after the clock advances (set the

@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 
-from aerowarp.body_surface import body_surface
 from aerowarp.case import load_case
 from aerowarp.device import available_devices
 from aerowarp.grid import build_grid
@@ -31,6 +30,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--devices", default=None)
     ap.add_argument("--iterations", type=int, default=400)
+    ap.add_argument("--forced", action="store_true", help="also a short forced pitch")
     args = ap.parse_args()
     devices = args.devices.split(",") if args.devices else available_devices()
     case = load_case(ROOT / "cases" / "rectangular_wing_cylinder_pitch.toml")
@@ -44,7 +44,7 @@ def main():
         wall = time.time() - t0
         cl, cm = s.section_loads()
         CL, _ = s.total_loads(cl, cm)
-        bs = body_surface(s)
+        bs = s.body_surface()
         n = bs.normal_force()[bs.radius > 0][-1]
         phis[dev] = s.phi.numpy()
         print(f"{dev:8s} {wall:7.2f} s  max|R| {r.residual[-1][1]:.3e}  CL {CL:.10f}  "
@@ -53,6 +53,20 @@ def main():
     for dev in devices[1:]:
         d = np.abs(phis[dev] - ref).max() / np.abs(ref).max()
         print(f"max |phi_{dev} - phi_{devices[0]}| / max |phi| = {d:.3e}")
+    if args.forced:  # a short forced pitch: the captured step (with its device-side
+        from aerowarp.forced import run_forced_motion  # sub-iteration loop) on every device
+        out = {}
+        for dev in devices:
+            s = FlowSolver(case, grid, device=dev)
+            s.steady(max_iterations=200, tolerance=1e-30, check_every=200)
+            t0 = time.time()
+            r = run_forced_motion(s, "pitch", np.radians(0.5), 0.2, cycles=1, steps_per_cycle=16)
+            out[dev] = r.cl
+            print(f"{dev:8s} forced pitch, 16 steps: {time.time() - t0:7.2f} s, "
+                  f"{r.subiterations:.1f} sub-iterations a step")
+        for dev in devices[1:]:
+            d = np.abs(out[dev] - out[devices[0]]).max() / np.abs(out[devices[0]]).max()
+            print(f"forced: max |cl_{dev} - cl_{devices[0]}| / max |cl| = {d:.3e}")
 
 
 if __name__ == "__main__":

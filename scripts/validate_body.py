@@ -16,7 +16,7 @@ Physics:
    1 deg and first harmonics in pitch about the quarter chord at k = 0.2,
    compared at the same fraction of the exposed semispan.
 
-    python scripts/validate_body.py            # everything, about 12 minutes (2-core CPU)
+    python scripts/validate_body.py            # everything, about 15 minutes (2-core CPU)
     python scripts/validate_body.py --part 3   # one part
 """
 from __future__ import annotations
@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 
 from aerowarp.analysis.theory import parabolic_arc_body_cp, wing_body_lift_ratio
-from aerowarp.body_surface import body_surface
 from aerowarp.forced import run_forced_motion
 from aerowarp.grid import build_grid
 from aerowarp.problems import body_alone, rectangular_wing_on_cylinder
@@ -76,7 +75,7 @@ def part1_slender_body(lines, plt):
         for n, cpr in enumerate(grids):
             s = _solve(body_alone(fineness=fineness, cells_per_radius=cpr, max_stretch=1.2),
                        tol=1e-7)
-            bs = body_surface(s)
+            bs = s.body_surface()
             ref = parabolic_arc_body_cp(bs.x, 1.0, radius, 0.5)
             m = (bs.x > 0.1) & (bs.x < 0.9)
             scale = np.nanmax(np.abs(ref[m]))
@@ -117,7 +116,7 @@ def part2_normal_force(lines, plt):
               "normal-force slope on the base area, per 2 per radian.", "",
               "| x / L | N / (2 alpha S(x)) |", "|---|---|"]
     s = _solve(body_alone("ogive_cylinder", alpha_deg=1.0, max_stretch=1.2), tol=1e-7)
-    bs = body_surface(s)
+    bs = s.body_surface()
     n = bs.normal_force()
     ratio = np.where(bs.radius > 0, n / (2 * alpha * math.pi * np.maximum(bs.radius, 1e-30) ** 2),
                      np.nan)
@@ -148,7 +147,7 @@ def wing_body_cases():
     (panels continued through the body to y = 0, the same span as the wing-body)."""
     grid = dict(mach=0.7, section="parabolic_arc", coefficients="ames", points=24,
                 plane_spacing=0.04, points_on_semispan=24, tip_spacing=0.05, far=8.0,
-                max_stretch=1.2, subiterations=5)
+                max_stretch=1.2)
     return tuple(rectangular_wing_on_cylinder(c, **grid) for c in ("body", "exposed", "gross"))
 
 
@@ -159,17 +158,28 @@ def part3_wing_body(lines, plt):
               "edge); alone with the root on the mirror plane (the exposed panels as a "
               "wall-mounted wing, compared at the same eta); and the gross wing alone "
               "(panels of 2.5 c from y = 0, the wing-body's span, compared at the same y). "
-              "M = 0.7, same grid spacings. eta = (|y| - root) / semispan. Steady at 1 deg; "
-              "pitch about the quarter chord (body included) at k = 0.2, 48 steps a cycle, "
-              "2 cycles, 6 sub-iterations.", ""]
+              "M = 0.7, same grid spacings, non-reflecting upper and lower boundaries. eta = "
+              "(|y| - root) / semispan. Steady at 1 deg; pitch about the quarter chord (body "
+              "included) at k = 0.2, 64 steps a cycle, 2 cycles, automatic sub-iterations "
+              "(the defaults); the wing-body is repeated at 128 steps a cycle to show the "
+              "pitch columns are converged in time.", ""]
     out = {}
     for case in wing_body_cases():
         s = _solve(case, iterations=3000, tol=1e-8)
         on = np.nonzero(s.grid.span_mask)[0]
         cl, cm = s.section_loads(0.25)
-        f = run_forced_motion(s, "pitch", math.radians(0.5), 0.2, cycles=2, steps_per_cycle=48,
-                              subiterations=6)
+        start = s.save_state()
+        t0 = time.time()
+        f = run_forced_motion(s, "pitch", math.radians(0.5), 0.2, cycles=2, steps_per_cycle=64)
+        print(f"  pitch, 64 steps a cycle: {f.subiterations:.1f} sub-iterations a step, "
+              f"{time.time() - t0:.0f} s", flush=True)
         out[case.path] = (s.grid.y[on], cl[on] / math.radians(1.0), f.cl_harmonic[on])
+        if "body" in case.path:
+            s.load_state(start)
+            fine = run_forced_motion(s, "pitch", math.radians(0.5), 0.2, cycles=2,
+                                     steps_per_cycle=128).cl_harmonic[on]
+            time_error = np.max(np.abs(fine - f.cl_harmonic[on]) / np.abs(fine))
+            phase_error = np.max(np.abs(np.degrees(np.angle(fine / f.cl_harmonic[on]))))
     (yb, clb, hb), (ya, cla, ha), (yg, clg, hg) = out.values()
     eta = (yb - 0.25) / 2.25
     # exposed wing alone at the same fraction of its semispan; gross wing at the same y
@@ -224,7 +234,9 @@ def part3_wing_body(lines, plt):
               f"span); at the root {100 * dg[0]:.1f} % and {100 * de[0]:.1f} %: the body's "
               "upwash (alpha R^2 / y^2 for a cylinder) and carry-over. In pitch at k = 0.2 the "
               f"phases differ by at most {ph(hb, hg_i):.1f} deg (gross) and {ph(hb, ha_i):.1f} "
-              "deg (exposed), largest at the root.", "",
+              "deg (exposed), largest at the root. The wing-body's first harmonic at 64 steps "
+              f"a cycle is within {100 * time_error:.2f} % and {phase_error:.2f} deg of the one "
+              "at 128 steps a cycle at every station.", "",
               "![wing-body](body_wing_cylinder_vs_alone.png)", ""]
 
 
@@ -238,7 +250,7 @@ def main(argv=None):
     lines = ["# Fuselage validation", "",
              "Written by `python scripts/validate_body.py` (CPU, float64). The body "
              "condition, the cut cells and the surface read-out are described in "
-             "`docs/flow-solver.md` and `aerowarp/body_surface.py`.", ""]
+             "`docs/flow-solver.md` and `aerowarp/body/surface.py`.", ""]
     for p in parts:
         {1: part1_slender_body, 2: part2_normal_force, 3: part3_wing_body}[p](lines, plt)
     name = "body.md" if len(parts) == 3 else f"body_part{''.join(map(str, parts))}.md"

@@ -9,10 +9,15 @@ Physics checked (references are independent of the solver):
      (full chord): first harmonic of cl vs Theodorsen; grid and time-step tables.
   5. AR 5 rectangular wing, M = 0.5: CL_alpha vs a converged vortex lattice;
      mirror symmetry and full span = half span.
+  6. Time stepping: what unconverged sub-iterations and the non-iterated AF step
+     cost on the flat plate (the tables aerowarp.forced.SUBITERATION_ERRORS and
+     AF_ERRORS quote); a transonic section (NACA 65A010, M = 0.875, k = 0.06)
+     under dt halving with the default time keys; reflecting and non-reflecting
+     upper/lower boundaries against the domain size.
 
     python scripts/validate_flow.py [--quick]
 
-Cost: about 5 minutes on the 2-core CPU (--quick: about 1 minute, coarser).
+Cost: about 9 minutes on the 2-core CPU (--quick: about 3 minutes, coarser).
 """
 from __future__ import annotations
 
@@ -25,7 +30,7 @@ import numpy as np
 
 from aerowarp.analysis.theory import (flat_plate_lift_slope, parabolic_arc_cp, theodorsen_lift)
 from aerowarp.analysis.vlm import vlm_lift_slope
-from aerowarp.problems import airfoil_2d, rectangular_wing_ar5
+from aerowarp.problems import airfoil_2d, naca65a_section_2d, rectangular_wing_ar5
 from aerowarp.forced import run_forced_motion
 from aerowarp.grid import build_grid
 from aerowarp.solver import FlowSolver
@@ -149,7 +154,7 @@ def main():
     for motion, amp in (("pitch", math.radians(1.0)), ("plunge", 0.01)):
         for k in ks:
             s, g = airfoil(0.1, "flat", 0.0, 0.0, 40)
-            r = run_forced_motion(s, motion, amp, k, cycles=3, steps_per_cycle=64)
+            r = run_forced_motion(s, motion, amp, k, cycles=3, steps_per_cycle=64, subiterations=24)
             x = r.cl_harmonic[0]
             t = theodorsen_lift(k, motion)
             res[(motion, k)] = (x, t)
@@ -186,7 +191,7 @@ def main():
     for n in refine:
         s, g = airfoil(0.1, "flat", 0.0, 0.0, n)
         x = run_forced_motion(s, "pitch", math.radians(1.0), 0.5, cycles=3,
-                              steps_per_cycle=128).cl_harmonic[0]
+                              steps_per_cycle=128, subiterations=24).cl_harmonic[0]
         t = theodorsen_lift(0.5, "pitch")
         rows.append((n, f"{abs(x):.4f}", f"{abs(x) / abs(t) - 1:+.2%}", f"{math.degrees(np.angle(x / t)):+.2f}"))
     md += ["Grid convergence, pitch k = 0.5, 128 steps per cycle (Prandtl-Glauert alone "
@@ -197,7 +202,7 @@ def main():
     for spc in steps:
         s, g = airfoil(0.1, "flat", 0.0, 0.0, 40)
         xs_.append(run_forced_motion(s, "pitch", math.radians(1.0), 0.5, cycles=3,
-                                     steps_per_cycle=spc).cl_harmonic[0])
+                                     steps_per_cycle=spc, subiterations=24).cl_harmonic[0])
     for a in range(len(steps)):
         diff = abs(xs_[a] - xs_[a - 1]) if a else float("nan")
         ratio = abs(xs_[a - 2] - xs_[a - 1]) / diff if a >= 2 else float("nan")
@@ -237,9 +242,111 @@ def main():
                   "error vs vortex lattice"], rows), "",
            f"Full span: mirror symmetry max |phi(y) - phi(-y)| / max |phi| = {mirror:.1e}; "
            f"full span against half span: {halfdiff:.1e} (both round-off).", ""]
+    md += time_stepping(args.quick)
     md += [f"Total time {time.time() - t_all:.0f} s.", ""]
     (OUT / "flow.md").write_text("\n".join(md))
     print("\n".join(md))
+
+
+def time_stepping(quick: bool) -> list:
+    """Section 6: the sub-iteration rule, the AF step, a transonic section under dt
+    halving, and the upper/lower far field."""
+    import warnings
+    warnings.simplefilter("ignore")  # the unconverged runs below warn on purpose
+
+    def plate_run(**kw):
+        s, _ = airfoil(0.1, "flat", 0.0, 0.0, 40)
+        return run_forced_motion(s, "pitch", math.radians(1.0), 0.5, cycles=3, **kw)
+
+    def rel(x, ref):
+        return f"{abs(x) / abs(ref) - 1:+.2%}", f"{math.degrees(np.angle(x / ref)):+.2f}"
+
+    md = ["## 6. Time stepping", "",
+          "### Sub-iterations", "",
+          "The flat plate of section 4 (pitch, k = 0.5, 40 points, 64 steps a cycle) with "
+          "fixed counts of dual-time sub-iterations and with the automatic rule at three "
+          "tolerances, against sub-iterations converged to a last correction of 1e-6 of the "
+          "step's change. Ratio: the median over the last cycle of the last correction "
+          "max |dphi| over the change of the step max |phi - phi^n| "
+          "(`aerowarp.forced.SUBITERATION_ERRORS` quotes this table in its warning).", ""]
+    ref = plate_run(steps_per_cycle=64, tolerance=1e-6, max_subiterations=400)
+    rows = []
+    counts = (1, 3, 6, 12, 24) if quick else (1, 2, 3, 4, 6, 8, 12, 18, 24, 36)
+    for n in counts:
+        r = plate_run(steps_per_cycle=64, subiterations=n)
+        rows.append((f"fixed {n}", f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
+                     *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
+    for tol in (1e-2, 1e-3, 1e-4):
+        r = plate_run(steps_per_cycle=64, tolerance=tol)
+        rows.append((f"automatic, tolerance {tol:g}" + (" (default)" if tol == 1e-3 else ""),
+                     f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
+                     *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
+    md += [table(["sub-iterations", "mean a step", "ratio", "abs cl error", "phase error (deg)"],
+                 rows), "",
+           f"Converged: {ref.subiterations:.1f} sub-iterations a step; against Theodorsen "
+           f"{rel(ref.cl_harmonic[0], theodorsen_lift(0.5, 'pitch'))[0]}, "
+           f"{rel(ref.cl_harmonic[0], theodorsen_lift(0.5, 'pitch'))[1]} deg.", ""]
+
+    md += ["### The non-iterated AF step", "",
+           "`time.scheme = \"af\"`: one factored iteration a step with the physical theta, "
+           "the same plate against Theodorsen (`aerowarp.forced.AF_ERRORS`):", ""]
+    rows = []
+    th = theodorsen_lift(0.5, "pitch")
+    for spc in ((64, 256, 1024) if quick else (64, 128, 256, 512, 1024, 2048)):
+        r = plate_run(steps_per_cycle=spc, scheme="af")
+        rows.append((spc, *rel(r.cl_harmonic[0], th)))
+    md += [table(["steps a cycle", "abs cl error", "phase error (deg)"], rows), "",
+           "Dual time with the automatic rule is within 1.3 % at 64 steps a cycle; the AF "
+           "step needs about 1000 to 2000 steps a cycle for 2 %.", ""]
+
+    md += ["### A transonic section under dt halving", "",
+           "NACA 65A010 at M = 0.875 (ames, 40 points, 2-D), pitching 0.1 deg about c/4 at "
+           "k = 0.06 (full chord), 3 cycles from the steady solution (the last analysed), "
+           "every time key at its default. The steady march stalls near max |R| 4e-3 (the "
+           "stall of issue 13); the responses start from that state.", ""]
+    case = naca65a_section_2d(0.875, points=40)
+    s = FlowSolver(case, build_grid(case))
+    s.steady(max_iterations=3000, tolerance=1e-8)
+    start = s.save_state()
+    rows, hs = [], []
+    for spc in ((64, 128, 256) if quick else (64, 128, 256, 512)):
+        s.load_state(start)
+        r = run_forced_motion(s, "pitch", math.radians(0.1), 0.06, cycles=3, steps_per_cycle=spc)
+        hs.append(r.cl_harmonic[0])
+        d = "" if len(hs) < 2 else f"{abs(hs[-1] - hs[-2]):.3f}"
+        rows.append((spc, f"{2 * math.pi / 0.06 / spc:.3f}", f"{abs(hs[-1]):.4f}",
+                     f"{math.degrees(np.angle(hs[-1])):.2f}", f"{r.subiterations:.1f}", d))
+    s.load_state(start)
+    loose = run_forced_motion(s, "pitch", math.radians(0.1), 0.06, cycles=3, steps_per_cycle=64,
+                              tolerance=1e-2).cl_harmonic[0]
+    s.load_state(start)
+    two = run_forced_motion(s, "pitch", math.radians(0.1), 0.06, cycles=2,
+                            steps_per_cycle=256).cl_harmonic[0]
+    md += [table(["steps a cycle", "dt", "abs cl per radian", "phase (deg)", "sub-iterations a step",
+                  "change from the previous row"], rows), "",
+           f"At 64 steps a cycle with the tolerance at 1e-2 instead: {abs(loose):.4f} at "
+           f"{math.degrees(np.angle(loose)):.2f} deg: at large steps the sub-iterations, not "
+           "the time discretisation, set the error. With 2 cycles instead of 3 (256 steps a "
+           f"cycle): {abs(two):.4f} at {math.degrees(np.angle(two)):.2f} deg: at this low k the "
+           "start transient and the drift of the unconverged steady state last longer than a "
+           "cycle (105 chord lengths of travel), so the number of cycles matters more than "
+           "the step.", ""]
+
+    md += ["### Upper and lower boundaries", "",
+           "Flat plate plunging at M = 0.7 (linear, 20 points), k = 0.1 (full chord), 3 cycles "
+           "of 64 steps; the upper and lower boundaries at H chords, upstream and downstream "
+           "at 20 chords. 'paper' walls (phi_z = 0) reflect the waves back like a wind "
+           "tunnel; the non-reflecting boundary (the default) lets them out.", ""]
+    rows = []
+    heights = (2.0, 10.0, 40.0) if quick else (2.0, 5.0, 10.0, 20.0, 40.0)
+    for far_field in ("paper", "nonreflecting"):
+        for h in heights:
+            c = airfoil_2d(0.7, points=20, far=20.0, vertical=h, far_field=far_field)
+            sv = FlowSolver(c, build_grid(c))
+            x = run_forced_motion(sv, "plunge", 0.01, 0.1, cycles=3, steps_per_cycle=64).cl_harmonic[0]
+            rows.append((far_field, f"{h:g}", f"{abs(x):.4f}", f"{math.degrees(np.angle(x)):.2f}"))
+    md += [table(["far field", "H (chords)", "abs cl per chord", "phase (deg)"], rows), ""]
+    return md
 
 
 if __name__ == "__main__":

@@ -14,16 +14,18 @@ from aerowarp.problems import airfoil_2d
 from aerowarp.grid import build_grid
 from aerowarp.solver import FlowSolver
 
+from conftest import DEVICES
+
 
 def airfoil_case(section, thickness, alpha_deg, mach=0.5, points=40, far=20.0):
     return airfoil_2d(mach, section, thickness, alpha_deg, points, far=far)
 
 
-@pytest.fixture(scope="module")
-def parabolic_arc():
+@pytest.fixture(scope="module", params=DEVICES)
+def parabolic_arc(request):
     case = airfoil_case("parabolic_arc", 0.06, 0.0)
     grid = build_grid(case)
-    s = FlowSolver(case, grid)
+    s = FlowSolver(case, grid, device=request.param)
     result = s.steady(max_iterations=3000, tolerance=1e-5)
     return s, grid, result
 
@@ -50,10 +52,10 @@ def test_symmetric_airfoil_gives_symmetric_flow_and_no_lift(parabolic_arc):
     assert abs(cl[0]) < 1e-10
 
 
-def test_flat_plate_lift_slope_m05():
+def test_flat_plate_lift_slope_m05(device):
     alpha = 1.0
     case = airfoil_case("flat", 0.0, alpha)
-    s = FlowSolver(case, build_grid(case))
+    s = FlowSolver(case, build_grid(case), device=device)
     s.steady(max_iterations=3000, tolerance=1e-4)
     cl, cm = s.section_loads(x_axis=0.25)
     slope = cl[0] / math.radians(alpha)

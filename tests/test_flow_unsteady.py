@@ -5,8 +5,8 @@ about the quarter chord or plunging, incompressible (aerowarp.analysis.theory);
 here M = 0.1 with the linear coefficient set (Prandtl-Glauert raises the steady
 lift by 0.5 %). Issue tolerance: magnitude within 4 %, phase within 4 deg.
 Grid: 40 points on the chord, boundaries 20 chords away, 64 steps per cycle,
-24 dual-time sub-iterations (the grid and step convergence tables are in
-docs/flow-solver.md).
+automatic dual-time sub-iterations (the default; the grid, step and sub-iteration
+tables are in docs/validation/flow.md).
 """
 import math
 
@@ -20,8 +20,9 @@ from aerowarp.grid import build_grid
 from aerowarp.solver import FlowSolver
 
 
-def plate(points=40):
-    return FlowSolver(case := airfoil_2d(0.1, "flat", 0.0, 0.0, points), build_grid(case))
+def plate(points=40, device="cpu"):
+    return FlowSolver(case := airfoil_2d(0.1, "flat", 0.0, 0.0, points), build_grid(case),
+                      device=device)
 
 
 THEODORSEN = [
@@ -34,8 +35,8 @@ THEODORSEN = [
 
 
 @pytest.mark.parametrize("motion,k,amplitude", THEODORSEN)
-def test_flat_plate_matches_theodorsen(motion, k, amplitude):
-    r = run_forced_motion(plate(), motion, amplitude, k, cycles=3, steps_per_cycle=64)
+def test_flat_plate_matches_theodorsen(motion, k, amplitude, device):
+    r = run_forced_motion(plate(device=device), motion, amplitude, k, cycles=3, steps_per_cycle=64)
     got = r.cl_harmonic[0]
     ref = theodorsen_lift(k, motion, pitch_axis=0.25)
     assert abs(got) == pytest.approx(abs(ref), rel=0.04), f"|cl| {abs(got):.4f} vs {abs(ref):.4f}"

@@ -19,33 +19,12 @@ from aerowarp.kernels import loads as KL
 from aerowarp.kernels import motion as KM
 from aerowarp.kernels import residual as KR
 from aerowarp.kernels import timestep as KT
-from aerowarp.kernels.structs import CT_ITER, CT_STEP, CT_SUB
+from aerowarp.kernels.structs import CT_ITER, CT_REST, CT_STEP, CT_SUB
 from aerowarp.metrics import MASK_WAKE, MASK_WING
-from aerowarp.solver import BDF2, FlowSolver
+from aerowarp.solver import BDF1, BDF2, FlowSolver
 
-CASE = """
-[flow]
-mach = 0.8
-coefficients = "ames"
-alpha_deg = 1.0
-[wing.right]
-tip_chord = 0.6
-semispan = 1.0
-sweep_le_deg = 30.0
-section = "parabolic_arc"
-thickness = 0.06
-[grid]
-points_on_chord = 8
-edge_spacing = 0.1
-upstream = 2.0
-downstream = 2.0
-points_on_semispan = 4
-tip_spacing = 0.2
-beyond_tip = 1.0
-plane_spacing = 0.1
-vertical = 1.0
-max_stretch = 1.5
-"""
+# the asymmetric swept, tapered wing of the residual and sweep references
+from test_tsp_kernels import CASE  # noqa: E402
 
 
 @pytest.fixture
@@ -99,12 +78,21 @@ def test_begin_step_and_update_kernels(solver):
     assert s.state.clock.numpy()[0] == 1.75
     c = s.state.counters.numpy()
     assert (c[CT_ITER], c[CT_STEP], c[CT_SUB]) == (0, 8, 0)
+    np.testing.assert_array_equal(s.scheme.numpy()[:7], np.r_[BDF2["a"], BDF2["b"]])
+    # a step from rest takes the first-order weights, and the state leaves rest
+    s.start_from_rest()
+    wp.launch(KT.begin_step_kernel, dim=s.shape, inputs=[
+        s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.gam, s.gam_n, s.gam_n1, s.scheme, s.state.clock,
+        s.state.counters], device=s.device)
+    np.testing.assert_array_equal(s.scheme.numpy()[:7], np.r_[BDF1["a"], BDF1["b"]])
+    assert s.state.counters.numpy()[CT_REST] == 0
+    s.state.counters.assign(np.array([3, 7, 5, 0], dtype=np.int32))
     d = rng.standard_normal(s.shape)
     s.rhs.assign(d)
     dict(s.iteration_launches)["update"]()
     np.testing.assert_allclose(s.phi.numpy(), lv[0] + d, rtol=1e-15)
     c = s.state.counters.numpy()
-    assert (c[CT_ITER], c[CT_SUB]) == (1, 1)
+    assert (c[CT_ITER], c[CT_SUB]) == (4, 6)  # one more than before the update
 
 
 def test_norm_and_subiteration_check_kernels(device):

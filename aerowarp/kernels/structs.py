@@ -36,11 +36,14 @@ TS_ALPHA_P = 8     # alpha_p: pseudo-time delta_xi term at near-sonic/supersonic
 TS_NSEQ = 9        # length of the pseudo-time sequence (a whole number)
 TS_RELAX = 10      # under-relaxation of the Kutta condition (1: none)
 TS_NONREFLECT = 11 # M a0 / dt on non-reflecting upper/lower faces (0 with 'paper' walls)
-TS_SIZE = 12
+TS_FIRST = 12      # 12..18: the weights of a step taken from rest (first order: one level)
+TS_REGULAR = 19    # 19..25: the weights of every later step; a step copies one set to 0..6
+TS_OUTER_M = 26    # M on non-reflecting upper/lower faces, 0 with 'paper' walls
+TS_SIZE = 32
 
 # counters[]: iteration index into the pseudo-time sequence, steps taken, sub-iterations
-# in the current step
-CT_ITER, CT_STEP, CT_SUB = 0, 1, 2
+# in the current step, 1 while the state is at rest (no step taken since the start)
+CT_ITER, CT_STEP, CT_SUB, CT_REST = 0, 1, 2, 3
 CT_SIZE = 4
 
 

@@ -11,8 +11,8 @@ clock; the update closes an iteration and counts it.
 
 import warp as wp
 
-from .structs import (CT_ITER, CT_STEP, CT_SUB, TS_A0, TS_ALPHA_P, TS_B0, TS_DT, TS_NSEQ, TSPCoef,
-                      f64)
+from .structs import (CT_ITER, CT_REST, CT_STEP, CT_SUB, TS_A0, TS_ALPHA_P, TS_B0, TS_DT, TS_FIRST,
+                      TS_NONREFLECT, TS_NSEQ, TS_OUTER_M, TS_REGULAR, TSPCoef, f64)
 
 wp.set_module_options({"enable_backward": False})
 
@@ -57,10 +57,13 @@ def begin_step_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
                       gam: wp.array2d(dtype=f64), gam_n: wp.array2d(dtype=f64),
                       gam_n1: wp.array2d(dtype=f64), ts: wp.array(dtype=f64),
                       clock: wp.array(dtype=f64), counters: wp.array(dtype=wp.int32)):
-    """Shift the time levels (n-2 <- n-1 <- n <- current) and advance the clock.
+    """Shift the time levels (n-2 <- n-1 <- n <- current), advance the clock and choose
+    the step's weights.
 
     phi keeps the old level as the first guess of the new one. After this kernel
-    clock[0] is the new level's tau and counters[CT_STEP] counts it.
+    clock[0] is the new level's tau and counters[CT_STEP] counts it. A step from rest
+    (counters[CT_REST] = 1: its history is one level repeated) takes the first-step
+    weights (first order), every later one the regular weights (second order).
     """
     i, j, k = wp.tid()
     phi_n2[i, j, k] = phi_n1[i, j, k]
@@ -74,6 +77,13 @@ def begin_step_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
         counters[CT_STEP] = counters[CT_STEP] + 1
         counters[CT_ITER] = 0
         counters[CT_SUB] = 0
+        src = TS_REGULAR
+        if counters[CT_REST] != 0:
+            src = TS_FIRST
+        for m in range(7):
+            ts[TS_A0 + m] = ts[src + m]
+        ts[TS_NONREFLECT] = ts[TS_OUTER_M] * ts[TS_A0] / ts[TS_DT]
+        counters[CT_REST] = 0
 
 
 @wp.kernel
