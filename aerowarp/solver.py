@@ -489,8 +489,17 @@ class FlowSolver:
                 self._warm.add(key)
                 launches()
                 return
-            with wp.ScopedCapture(device=self.device) as cap:
+            try:
+                with wp.ScopedCapture(device=self.device) as cap:
+                    launches()
+            except Exception as exc:  # e.g. a CUDA driver without conditional graph nodes
+                import warnings
+                warnings.warn(f"graph capture failed on {self.device} ({exc}); launching the "
+                              "kernels directly from now on (the same results, slower)",
+                              stacklevel=3)
+                self.use_graphs = False
                 launches()
+                return
             graph = self._graphs[key] = cap.graph
         wp.capture_launch(graph)
 

@@ -110,3 +110,29 @@ def test_body_thinner_than_the_grid_is_refused():
     case = body_alone(cells_per_radius=0.4, points=20, far=1.0, max_stretch=1.3)
     with pytest.raises(GridError, match="no grid point lies inside the body"):
         FlowSolver(case, build_grid(case))
+
+
+def test_unsteady_body_read_out_includes_phi_t():
+    """The body surface read-out at an instant of a time march: its Cp differs from the
+    steady read-out of the same potential by -2 phi_t, phi_t the second-order backward
+    difference of the levels the test records itself (the run's outputs once left phi_t
+    out of the body's Cp)."""
+    from aerowarp.problems import body_alone
+    from aerowarp.solver import BDF2
+    case = body_alone(alpha_deg=2.0, cells_per_radius=4.0, points=16, far=1.0, max_stretch=1.3)
+    s = FlowSolver(case, build_grid(case))
+    s.steady(max_iterations=20, tolerance=1e-30)  # not converged: the flow moves in time
+    dt = 0.05
+    s.set_time_step(dt, subiterations=6)
+    levels = [s.phi.numpy().copy()]
+    for _ in range(3):
+        s.step()
+        levels.append(s.phi.numpy().copy())
+    a = BDF2["a"]
+    phi_t = (a[0] * levels[-1] + a[1] * levels[-2] + a[2] * levels[-3]) / dt
+    np.testing.assert_allclose(s.phi_t(), phi_t, rtol=1e-12, atol=1e-15)
+    unsteady, steady = s.body_surface(unsteady=True), s.body_surface()
+    expected = steady.cp_generator(90) - 2.0 * steady.generator(90, unsteady.phi_t)
+    ok = np.isfinite(expected)
+    assert ok.sum() > 5 and np.abs(steady.generator(90, unsteady.phi_t)[ok]).max() > 1e-6
+    np.testing.assert_allclose(unsteady.cp_generator(90)[ok], expected[ok], rtol=1e-12, atol=1e-14)
