@@ -84,7 +84,8 @@ def plot_run(out_dir, grid, steady, forced=None, title: str = ""):
                                                           .round().astype(int)]
     on = (grid.xi > 0) & (grid.xi < 1)
     where = (lambda j: "2-D section") if grid.span == "2d" else (lambda j: f"y = {grid.y[j]:.3f}")
-    fig, axes = plt.subplots(1, len(pick), figsize=(4.2 * len(pick), 3.8), squeeze=False)
+    width = max(4.2 * len(pick), 7.0)  # room for the title over one station
+    fig, axes = plt.subplots(1, len(pick), figsize=(width, 3.8), squeeze=False)
     for ax, j in zip(axes[0], pick):
         ax.plot(grid.xi[on], steady.cp_upper[on, j], "C0.-", label="upper")
         ax.plot(grid.xi[on], steady.cp_lower[on, j], "C3.-", label="lower")
@@ -102,7 +103,7 @@ def plot_run(out_dir, grid, steady, forced=None, title: str = ""):
     if forced is not None:
         per = "per radian" if forced.motion == "pitch" else "per chord"
         dcp = forced.cp_harmonic[1] - forced.cp_harmonic[0]
-        fig, axes = plt.subplots(2, len(pick), figsize=(4.2 * len(pick), 6.4), squeeze=False,
+        fig, axes = plt.subplots(2, len(pick), figsize=(width, 6.4), squeeze=False,
                                  sharex=True)
         for n, j in enumerate(pick):
             axes[0][n].plot(grid.xi[on], np.abs(dcp[on, j]), "C0.-")

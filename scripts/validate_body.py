@@ -16,7 +16,7 @@ Physics:
    1 deg and first harmonics in pitch about the quarter chord at k = 0.2,
    compared at the same fraction of the exposed semispan.
 
-    python scripts/validate_body.py            # everything, about 15 minutes (2-core CPU)
+    python scripts/validate_body.py            # everything, about 12 minutes (2-core CPU)
     python scripts/validate_body.py --part 3   # one part
 """
 from __future__ import annotations

@@ -17,7 +17,7 @@ Physics checked (references are independent of the solver):
 
     python scripts/validate_flow.py [--quick]
 
-Cost: about 9 minutes on the 2-core CPU (--quick: about 3 minutes, coarser).
+Cost: about 4 minutes on the 2-core CPU (--quick: about 2 minutes, coarser).
 """
 from __future__ import annotations
 
