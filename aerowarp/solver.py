@@ -412,7 +412,7 @@ class FlowSolver:
         (the state, clock and counters included, is kept)."""
         ts = np.zeros(TS_SIZE)
         w = np.r_[weights["a"], weights["b"]]
-        ts[TS_A0:TS_A0 + 7] = w
+        ts[TS_A0:TS_A0 + 7] = w / np.r_[[dt] * 3, [dt * dt] * 4]  # the kernels' scaled form
         ts[TS_REGULAR:TS_REGULAR + 7] = w
         ts[TS_FIRST:TS_FIRST + 7] = w if first is None else np.r_[first["a"], first["b"]]
         ts[TS_DT] = dt
@@ -420,7 +420,7 @@ class FlowSolver:
         ts[TS_RELAX] = 1.0
         if self.tsp_grid.nonreflecting == 1:
             ts[TS_OUTER_M] = math.sqrt(self.coefficients.A)
-        ts[TS_NONREFLECT] = ts[TS_OUTER_M] * ts[TS_A0] / dt
+        ts[TS_NONREFLECT] = ts[TS_OUTER_M] * ts[TS_A0]
         pseudo = np.asarray(pseudo, dtype=float).ravel()
         if not 1 <= pseudo.size <= PSEUDO_CAPACITY:
             raise ValueError(f"pseudo-time sequence of {pseudo.size}: 1 to {PSEUDO_CAPACITY} values")
@@ -433,10 +433,12 @@ class FlowSolver:
         c[CT_ITER] = 0
         self.state.counters.assign(c)
 
-    def set_time_weights(self, weights, dt: float) -> None:
-        """Set the time-difference weights (``STEADY``, ``BDF1``, ``BDF2``) and dt directly,
-        the pseudo-time term off (kernel tests; runs use :meth:`set_time_step`)."""
-        self._write_scheme(weights, float(dt), 0.0, [math.inf])
+    def set_time_weights(self, weights, dt: float, alpha_pseudo: float = 0.0,
+                         pseudo=(math.inf,)) -> None:
+        """Set the time-difference weights (``STEADY``, ``BDF1``, ``BDF2``), dt, the
+        pseudo-time delta_xi weight and the pseudo-time sequence directly (default: none;
+        kernel tests; runs use :meth:`set_time_step` and :meth:`steady`)."""
+        self._write_scheme(weights, float(dt), float(alpha_pseudo), pseudo)
 
     def set_time_step(self, dt: float, scheme: str = "dual", subiterations: int = 0,
                       tolerance: float = TimeStep.tolerance,
@@ -713,7 +715,7 @@ class FlowSolver:
         s = self.state
         if ts[TS_A0] == 0.0:
             return np.zeros(self.shape)
-        return (ts[0] * s.phi.numpy() + ts[1] * s.phi_n.numpy() + ts[2] * s.phi_n1.numpy()) / ts[TS_DT]
+        return ts[0] * s.phi.numpy() + ts[1] * s.phi_n.numpy() + ts[2] * s.phi_n1.numpy()
 
     def body_surface(self, unsteady: bool = False):
         """The body's surface read-out (:class:`aerowarp.body.BodySurface`) at the current

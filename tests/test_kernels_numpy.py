@@ -46,7 +46,7 @@ def test_theta_kernel(solver):
     s = solver
     dt, alpha_p = 0.3, 7.0
     seq = s.adi_parameters()
-    s._write_scheme(BDF2, dt, alpha_p, seq)
+    s.set_time_weights(BDF2, dt, alpha_p, seq)
     s.state.counters.assign(np.array([4, 0, 0, 0], dtype=np.int32))  # the 5th parameter
     dict(s.iteration_launches)["theta"]()
     m2, c = s.coefficients.A, s.grid.chord
@@ -78,13 +78,14 @@ def test_begin_step_and_update_kernels(solver):
     assert s.state.clock.numpy()[0] == 1.75
     c = s.state.counters.numpy()
     assert (c[CT_ITER], c[CT_STEP], c[CT_SUB]) == (0, 8, 0)
-    np.testing.assert_array_equal(s.scheme.numpy()[:7], np.r_[BDF2["a"], BDF2["b"]])
+    scale = np.r_[[0.25] * 3, [0.25 ** 2] * 4]  # the kernels read a / dt, b / dt^2
+    np.testing.assert_allclose(s.scheme.numpy()[:7], np.r_[BDF2["a"], BDF2["b"]] / scale, rtol=1e-15)
     # a step from rest takes the first-order weights, and the state leaves rest
     s.start_from_rest()
     wp.launch(KT.begin_step_kernel, dim=s.shape, inputs=[
         s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.gam, s.gam_n, s.gam_n1, s.scheme, s.state.clock,
         s.state.counters], device=s.device)
-    np.testing.assert_array_equal(s.scheme.numpy()[:7], np.r_[BDF1["a"], BDF1["b"]])
+    np.testing.assert_allclose(s.scheme.numpy()[:7], np.r_[BDF1["a"], BDF1["b"]] / scale, rtol=1e-15)
     assert s.state.counters.numpy()[CT_REST] == 0
     s.state.counters.assign(np.array([3, 7, 5, 0], dtype=np.int32))
     d = rng.standard_normal(s.shape)

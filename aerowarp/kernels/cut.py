@@ -9,7 +9,7 @@ so [Cp] = 0); elsewhere phi is continuous across z = 0.
 
 import warp as wp
 
-from .structs import MASK_WAKE, MASK_WING, TS_A0, TS_A1, TS_A2, TS_DT, TS_RELAX, TSPGrid, f64
+from .structs import MASK_WAKE, MASK_WING, TS_A0, TS_A1, TS_A2, TS_RELAX, TSPGrid, f64
 
 wp.set_module_options({"enable_backward": False})
 
@@ -78,10 +78,9 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
     if it < 1:
         gam_te[j] = f64(0.0)
         return
-    a0 = ts[TS_A0]
+    a0 = ts[TS_A0]  # a_k / dt
     a1 = ts[TS_A1]
     a2 = ts[TS_A2]
-    dt = ts[TS_DT]
     # Gamma at the trailing edge = the jump at the last wing point (half a cell ahead of
     # the edge). Extrapolating from two points amplifies the wake-to-edge feedback of
     # the iteration (gain 1.5) and diverges at large theta; near the edge the jump is
@@ -111,8 +110,8 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
             cp = -f64(1.0) / h1
             cpp = f64(0.0)
         # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0
-        num = -(a1 * gam_n[i, j] + a2 * gam_n1[i, j]) / dt - (cp * prev_g + cpp * prev2_g) / c
-        den = a0 / dt + cg / c
+        num = -(a1 * gam_n[i, j] + a2 * gam_n1[i, j]) - (cp * prev_g + cpp * prev2_g) / c
+        den = a0 + cg / c
         gi = num / den
         gam[i, j] = gi
         prev2_x = prev_x

@@ -11,7 +11,7 @@ the latter implicit in the z-sweep through ``TS_NONREFLECT``.
 
 import warp as wp
 
-from .structs import TS_A0, TS_A1, TS_A2, TS_DT, TSPCoef, TSPGrid, f64, time_derivative
+from .structs import TS_A0, TS_A1, TS_A2, TSPCoef, TSPGrid, f64, time_derivative
 
 wp.set_module_options({"enable_backward": False})
 
@@ -24,7 +24,7 @@ def outer_flux_term(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
     phi_z = +M phi_t below the bottom point; returns their contribution to
     (flux_above - flux_below)."""
     nz = phi.shape[2]
-    if g.nonreflecting == 0 or (k != 0 and k != nz - 1):
+    if (k != 0 and k != nz - 1) or g.nonreflecting == 0:
         return f64(0.0)
     pt = time_derivative(ts, phi, phi_n, phi_n1, i, j, k)
     m = wp.sqrt(co.mach2)
@@ -42,7 +42,6 @@ def downstream_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
     """phi_t + phi_x = 0 at i = nx-1 given the interior (phi_x = 0 for steady flow)."""
     j, k = wp.tid()
     i = phi.shape[0] - 1
-    dt = ts[TS_DT]
     q = g.inv_hx[i] / g.chord[j]
-    num = q * phi[i - 1, j, k] - (ts[TS_A1] * phi_n[i, j, k] + ts[TS_A2] * phi_n1[i, j, k]) / dt
-    phi[i, j, k] = num / (ts[TS_A0] / dt + q)
+    num = q * phi[i - 1, j, k] - (ts[TS_A1] * phi_n[i, j, k] + ts[TS_A2] * phi_n1[i, j, k])
+    phi[i, j, k] = num / (ts[TS_A0] + q)

@@ -10,8 +10,7 @@ import warp as wp
 from .cut import z_flux_above, z_flux_below
 from .farfield import outer_flux_term
 from .fluxes import x_face_central_flux, x_face_upwind_flux, y_face_flux
-from .structs import (TS_A0, TS_A1, TS_A2, TS_B0, TS_B1, TS_B2, TS_B3, TS_DT, TSPCoef, TSPGrid,
-                      f64)
+from .structs import TS_A0, TS_A1, TS_A2, TS_B0, TS_B1, TS_B2, TS_B3, TSPCoef, TSPGrid, f64
 
 wp.set_module_options({"enable_backward": False})
 
@@ -47,19 +46,20 @@ def residual_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
         res[i, j, k] = f64(0.0)
         return
     c = g.chord[j]
+    r = -spatial_operator(phi, g, co, w_up, w_lo, gam, i, j, k)
     a0 = ts[TS_A0]
-    a1 = ts[TS_A1]
-    a2 = ts[TS_A2]
-    dt = ts[TS_DT]
-    ptt = (ts[TS_B0] * phi[i, j, k] + ts[TS_B1] * phi_n[i, j, k] + ts[TS_B2] * phi_n1[i, j, k]
-           + ts[TS_B3] * phi_n2[i, j, k]) / (dt * dt)
-    # central d/dxi of phi_t
-    tp = (a0 * phi[i + 1, j, k] + a1 * phi_n[i + 1, j, k] + a2 * phi_n1[i + 1, j, k])
-    tm = (a0 * phi[i - 1, j, k] + a1 * phi_n[i - 1, j, k] + a2 * phi_n1[i - 1, j, k])
-    pxt = (tp - tm) / ((g.xi[i + 1] - g.xi[i - 1]) * dt)
-    r = c * co.mach2 * ptt + f64(2.0) * co.mach2 * pxt \
-        - spatial_operator(phi, g, co, w_up, w_lo, gam, i, j, k) \
-        - c * outer_flux_term(phi, phi_n, phi_n1, g, co, ts, i, j, k) * g.inv_wz[k]
+    if a0 != f64(0.0):  # the time terms (a steady march skips their reads of the old levels)
+        a1 = ts[TS_A1]
+        a2 = ts[TS_A2]
+        ptt = (ts[TS_B0] * phi[i, j, k] + ts[TS_B1] * phi_n[i, j, k]
+               + ts[TS_B2] * phi_n1[i, j, k] + ts[TS_B3] * phi_n2[i, j, k])
+        # central d/dxi of phi_t
+        tp = (a0 * phi[i + 1, j, k] + a1 * phi_n[i + 1, j, k] + a2 * phi_n1[i + 1, j, k])
+        tm = (a0 * phi[i - 1, j, k] + a1 * phi_n[i - 1, j, k] + a2 * phi_n1[i - 1, j, k])
+        pxt = (tp - tm) / (g.xi[i + 1] - g.xi[i - 1])
+        r = c * co.mach2 * ptt + f64(2.0) * co.mach2 * pxt + r
+    if k == 0 or k == phi.shape[2] - 1:  # the upper and lower boundary faces
+        r = r - c * outer_flux_term(phi, phi_n, phi_n1, g, co, ts, i, j, k) * g.inv_wz[k]
     res[i, j, k] = r
     rhs[i, j, k] = -theta[j] * r
 

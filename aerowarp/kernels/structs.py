@@ -9,7 +9,9 @@ map x = x_LE(y) + xi c(y), Jacobian c). The equation, multiplied by c:
 
 Time: phi_t ~ (a0 phi + a1 phi^n + a2 phi^{n-1}) / dt and
 phi_tt ~ (b0 phi + b1 phi^n + b2 phi^{n-1} + b3 phi^{n-2}) / dt^2 (second-order
-backward: a = (3/2, -2, 1/2), b = (2, -5, 4, -1)); all zero for steady flow.
+backward: a = (3/2, -2, 1/2), b = (2, -5, 4, -1)); all zero for steady flow. The
+kernels read the weights already divided by dt and dt^2 (``A_k = a_k / dt``,
+``B_k = b_k / dt^2``: no division per point).
 ``phi`` is always the level being solved for (or the latest one), ``phi_n`` the
 one before it: the levels shift at the start of a step, so the same
 (phi, phi_n, phi_n1) give phi_t at the current level during and after a step.
@@ -28,7 +30,8 @@ wp.set_module_options({"enable_backward": False})
 
 MASK_OFF, MASK_WING, MASK_WAKE = 0, 1, 2
 
-# scheme[]: time weights, time step, pseudo-time delta_xi weight, ...
+# scheme[]: time weights of the current step (A_k = a_k / dt, B_k = b_k / dt^2), time step,
+# pseudo-time delta_xi weight, ...
 TS_A0, TS_A1, TS_A2 = 0, 1, 2
 TS_B0, TS_B1, TS_B2, TS_B3 = 3, 4, 5, 6
 TS_DT = 7          # time step (1 for steady flow, where every weight is 0)
@@ -36,8 +39,8 @@ TS_ALPHA_P = 8     # alpha_p: pseudo-time delta_xi term at near-sonic/supersonic
 TS_NSEQ = 9        # length of the pseudo-time sequence (a whole number)
 TS_RELAX = 10      # under-relaxation of the Kutta condition (1: none)
 TS_NONREFLECT = 11 # M a0 / dt on non-reflecting upper/lower faces (0 with 'paper' walls)
-TS_FIRST = 12      # 12..18: the weights of a step taken from rest (first order: one level)
-TS_REGULAR = 19    # 19..25: the weights of every later step; a step copies one set to 0..6
+TS_FIRST = 12      # 12..18: a, b of a step taken from rest (first order: one level)
+TS_REGULAR = 19    # 19..25: a, b of every later step; a step scales one set into 0..6
 TS_OUTER_M = 26    # M on non-reflecting upper/lower faces, 0 with 'paper' walls
 TS_SIZE = 32
 
@@ -99,6 +102,6 @@ class TSPCoef:
 def time_derivative(ts: wp.array(dtype=f64), phi: wp.array3d(dtype=f64),
                     phi_n: wp.array3d(dtype=f64), phi_n1: wp.array3d(dtype=f64),
                     i: int, j: int, k: int):
-    """phi_t at the current level, (a0 phi + a1 phi^n + a2 phi^{n-1}) / dt."""
+    """phi_t at the current level, A0 phi + A1 phi^n + A2 phi^{n-1}."""
     return (ts[TS_A0] * phi[i, j, k] + ts[TS_A1] * phi_n[i, j, k]
-            + ts[TS_A2] * phi_n1[i, j, k]) / ts[TS_DT]
+            + ts[TS_A2] * phi_n1[i, j, k])

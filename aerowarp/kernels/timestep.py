@@ -30,12 +30,11 @@ def theta_kernel(chord: wp.array(dtype=f64), co: TSPCoef, ts: wp.array(dtype=f64
     at near-sonic and supersonic points only (where the steady march needs it).
     """
     j = wp.tid()
-    dt = ts[TS_DT]
     ip = inv_pseudo[counters[CT_ITER] % int(ts[TS_NSEQ])]
-    d = ip + chord[j] * co.mach2 * ts[TS_B0] / (dt * dt)
+    d = ip + chord[j] * co.mach2 * ts[TS_B0]  # B0 = b0 / dt^2
     th = f64(1.0) / d
     theta[j] = th
-    alpha[j] = th * f64(2.0) * co.mach2 * ts[TS_A0] / dt
+    alpha[j] = th * f64(2.0) * co.mach2 * ts[TS_A0]  # A0 = a0 / dt
     alpha_sup[j] = th * ts[TS_ALPHA_P]
 
 
@@ -80,9 +79,12 @@ def begin_step_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
         src = TS_REGULAR
         if counters[CT_REST] != 0:
             src = TS_FIRST
-        for m in range(7):
-            ts[TS_A0 + m] = ts[src + m]
-        ts[TS_NONREFLECT] = ts[TS_OUTER_M] * ts[TS_A0] / ts[TS_DT]
+        dt = ts[TS_DT]
+        for m in range(3):
+            ts[TS_A0 + m] = ts[src + m] / dt
+        for m in range(4):
+            ts[TS_B0 + m] = ts[src + 3 + m] / (dt * dt)
+        ts[TS_NONREFLECT] = ts[TS_OUTER_M] * ts[TS_A0]
         counters[CT_REST] = 0
 
 
