@@ -79,9 +79,9 @@ class TimeStep:
     ``scheme``: ``"dual"`` (dual-time sub-iterations of the second-order backward
     scheme) or ``"af"`` (one factored iteration with the physical theta, no
     sub-iteration: the non-iterated AF step). ``subiterations``: sub-iterations a
-    step (dual); 0 = automatic: whole cycles of the pseudo-time sequence until the
-    last correction max |dphi| is below ``tolerance`` times the change of phi over
-    the step, at most ``max_subiterations``.
+    step (dual); 0 = automatic: whole cycles of the pseudo-time sequence (six) until
+    the last correction max |dphi| is below ``tolerance`` times the change of phi over
+    the step, stopping at the first whole cycle at or past ``max_subiterations``.
     """
     dt: float
     scheme: str = "dual"
@@ -526,6 +526,7 @@ class FlowSolver:
         self.update_tangency()
         if ts.scheme == "af":
             self.iterate()
+            self._correction_check(ts)  # for the log only
         elif ts.automatic:
             cycle = int(self.STEADY_COUNT)
             wp.launch(KT.set_flag_kernel, dim=1, inputs=[self.keep_going, 1], device=dev)
