@@ -17,7 +17,7 @@ Physics checked (references are independent of the solver):
 
     python scripts/validate_flow.py [--quick]
 
-Cost: about 4 minutes on the 2-core CPU (--quick: about 2 minutes, coarser).
+Cost: about 5 minutes on the 2-core CPU (--quick: about 2 minutes, coarser).
 """
 from __future__ import annotations
 
@@ -331,6 +331,24 @@ def time_stepping(quick: bool) -> list:
            "start transient and the drift of the unconverged steady state last longer than a "
            "cycle (105 chord lengths of travel), so the number of cycles matters more than "
            "the step.", ""]
+
+    rows = []
+    for far_field, far, vertical in (("nonreflecting", 20.0, 20.0), ("paper", 20.0, 20.0),
+                                     ("nonreflecting", 20.0, 40.0), ("paper", 20.0, 40.0),
+                                     ("nonreflecting", 40.0, 40.0)):
+        c = airfoil_2d(0.875, "naca65a", 0.10, 0.0, 40, "ames", far, vertical=vertical,
+                       far_field=far_field)
+        sv = FlowSolver(c, build_grid(c))
+        sv.steady(max_iterations=3000, tolerance=1e-8)
+        x = run_forced_motion(sv, "pitch", math.radians(0.1), 0.06, cycles=3,
+                              steps_per_cycle=64).cl_harmonic[0]
+        rows.append((far_field, f"{far:g}", f"{vertical:g}", f"{abs(x):.3f}",
+                     f"{math.degrees(np.angle(x)):.2f}"))
+    md += ["The same section (64 steps a cycle) with the far field moved: at this low k the "
+           "waves are long, and the first harmonic moves with the boundaries, the first-order "
+           "non-reflecting condition (exact only for waves at normal incidence) included:", "",
+           table(["far field", "upstream, downstream (chords)", "above, below (chords)",
+                  "abs cl per radian", "phase (deg)"], rows), ""]
 
     md += ["### Upper and lower boundaries", "",
            "Flat plate plunging at M = 0.7 (linear, 20 points), k = 0.1 (full chord), 3 cycles "
