@@ -81,10 +81,9 @@ def summary(case, solver, steady, forced) -> dict:
             "max_section_area": s_max,
             "points": solver.body_points.counts,
         }
-    files = [n for n in FILES if n not in ("history.csv",) or forced is not None]
-    if case.body is None:
-        files.remove("body_surface.csv")
-    out["files"] = {n: FILES[n] for n in files}
+    skip = ({"history.csv"} if forced is None else set()) | \
+        ({"body_surface.csv"} if case.body is None else set())
+    out["files"] = {n: d for n, d in FILES.items() if n not in skip}
     return out
 
 

@@ -146,7 +146,7 @@ class FlowState:
             v = np.asarray(data[n])
             if v.shape != a.shape:
                 raise ValueError(f"state {n}: shape {v.shape} does not fit {a.shape}")
-            a.assign(v.astype(a.numpy().dtype))
+            a.assign(v.astype(np.int32 if a.dtype == wp.int32 else np.float64))
 
 
 class FlowSolver:
@@ -716,7 +716,8 @@ class FlowSolver:
         s = self.state
         if ts[TS_A0] == 0.0:
             return np.zeros(self.shape)
-        return ts[0] * s.phi.numpy() + ts[1] * s.phi_n.numpy() + ts[2] * s.phi_n1.numpy()
+        return (ts[TS_A0] * s.phi.numpy() + ts[TS_A0 + 1] * s.phi_n.numpy()
+                + ts[TS_A0 + 2] * s.phi_n1.numpy())  # the weights are a_k / dt
 
     def body_surface(self, unsteady: bool = False):
         """The body's surface read-out (:class:`aerowarp.body.BodySurface`) at the current

@@ -238,3 +238,25 @@ def test_transonic_section_is_stable_at_large_steps_and_converges_in_dt(transoni
     assert d64 < 0.01 * abs(h[256])
     assert abs(math.degrees(np.angle(h[64] / h[256]))) < 1.0
     assert 15.0 < abs(h[256]) < 30.0  # transonic: above the linear 2 pi / beta = 13.0
+
+
+def test_final_state_file_restarts_a_run(tmp_path):
+    """final_state.npz (outputs.write_state) read back with FlowState.load_numpy into a
+    new solver: the next step is the same as the original solver's."""
+    from aerowarp.outputs import write_state
+    s = plate()
+    s.set_motion_shapes(*s.rigid_shapes("plunge"))
+    s.set_time_step(0.3, subiterations=6)
+    for n in range(3):
+        s.q.assign([0.01 * math.sin(0.3 * (n + 1))])
+        s.step()
+    write_state(tmp_path / "final_state.npz", s.state, "test")
+    t = plate()
+    t.set_motion_shapes(*t.rigid_shapes("plunge"))
+    t.set_time_step(0.3, subiterations=6)
+    t.state.load_numpy(np.load(tmp_path / "final_state.npz"))
+    for solver in (s, t):
+        solver.q.assign([0.01 * math.sin(1.2)])
+        solver.step()
+    assert t.steps_taken == s.steps_taken == 4
+    np.testing.assert_array_equal(t.phi.numpy(), s.phi.numpy())
