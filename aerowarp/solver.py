@@ -70,6 +70,7 @@ class SteadyResult:
     converged: bool
     residual: list = field(default_factory=list)      # (iteration, max |R|)
     circulation: list = field(default_factory=list)   # (iteration, Gamma_TE at mid-span station)
+    theta_max: list = field(default_factory=list)     # adaptive march: (check, theta_max) changes
 
 
 @dataclass(frozen=True)
@@ -149,6 +150,66 @@ class FlowState:
             a.assign(v.astype(np.int32 if a.dtype == wp.int32 else np.float64))
 
 
+class _MarchControl:
+    """theta_max of the adaptive steady march (:meth:`FlowSolver.steady`): grown while
+    max |R| falls, cut (and the lowest-residual state put back) when it rises or stalls.
+    Host logic between blocks of iterations; the state copy is allocated once."""
+
+    def __init__(self, solver, alpha_pseudo: float):
+        self.s, self.alpha = solver, alpha_pseudo
+        self.theta = solver.MARCH_THETA_START
+        self.ceiling = solver.MARCH_THETA_MAX
+        self.best, self.good = math.inf, solver.state.copy()
+        self.streak = self.stall = 0
+        self.history = [(0, self.theta)]
+        self.checks = 0
+        self._write()
+
+    def _write(self):
+        s = self.s
+        self.s._write_scheme(STEADY, 1.0, self.alpha, s.adi_parameters(
+            s.MARCH_COUNT, (s.march_theta_min, self.theta)))
+
+    def restore(self):
+        self.s.state.assign(self.good)
+
+    def check(self, r: float, iteration: int) -> bool:
+        """Take one check's max |R|; True when the state was put back."""
+        s = self.s
+        self.checks += 1
+        if math.isfinite(r) and r < self.best:
+            self.best, self.stall = r, 0
+            self.good.assign(s.state)
+            self.streak += 1
+            if self.streak >= s.MARCH_GROW_AFTER and self.theta * 2.0 <= self.ceiling:
+                self.theta *= 2.0
+                self.streak = 0
+                self.history.append((self.checks, self.theta))
+                self._write()
+            return False
+        self.streak = 0
+        self.stall += 1
+        if math.isfinite(r) and r < s.MARCH_RISE * self.best and self.stall < s.MARCH_PATIENCE:
+            return False
+        if self.theta <= s.MARCH_THETA_MIN:    # nothing left to cut
+            if math.isfinite(r):
+                self.stall = 0                 # march on as it is
+                return False
+            self.restore()                     # the solver keeps the last good state
+            raise NonFiniteFlowError(f"steady march went non-finite at iteration {iteration} "
+                                     f"with theta_max at the adaptive march's floor "
+                                     f"{self.theta:g}")
+        # diverging, or stalled (PATIENCE checks without a new lowest, as at a theta just
+        # above the stable one): back to the lowest-residual state, a quarter of theta
+        self.restore()
+        self.ceiling = self.theta / 2.0         # never back up to the theta that failed
+        self.theta = max(self.theta / s.MARCH_CUT, s.MARCH_THETA_MIN)
+        self.stall = 0
+        self.history.append((self.checks, self.theta))
+        self._write()
+        return True
+
+
 class FlowSolver:
     """TSP flow about the wing (and body) of a case on its grid; arrays allocated once.
 
@@ -169,9 +230,31 @@ class FlowSolver:
     # x-sweep spreads it along the chord (x first made the lagged Kutta condition
     # run away at large theta, see docs/flow-solver.md).
     SWEEP_ORDER = (2, 1, 0)
-    STEADY_THETA = (1e-4, 10.0)
+    STEADY_THETA = (1e-4, 10.0)  # dual-time sub-iterations; a fixed steady sequence
     STEADY_COUNT = 6
     STEADY_ALPHA_H = 0.5  # alpha_p times the finest x spacing (dimensionless)
+    # The adaptive steady march (the default of :meth:`steady`): a geometric sequence of
+    # MARCH_COUNT values from march_theta_min up to theta_max, where theta_max starts at
+    # MARCH_THETA_START, doubles after MARCH_GROW_AFTER checks that each set a new lowest
+    # max |R|, up to MARCH_THETA_MAX, and is cut by MARCH_CUT (the state put back to the
+    # lowest-residual one) when max |R| rises MARCH_RISE times above that lowest or sets no
+    # new lowest for MARCH_PATIENCE checks. Why: on the 10-chord grids the slowest error
+    # is the far field's smooth one, which only a theta of thousands removes in a few
+    # hundred iterations (max |R| 3e-4 after 900 iterations at theta <= 10, 1e-8 after
+    # 510 at theta <= 3000, AR 5 wing at M 0.875); but the terms the factors leave explicit
+    # (the sheared grid's xi_y phi_xi eta across a tapered wing's root kink, the downstream
+    # condition) bound the stable theta at 3 to 30 on tapered wings, which no fixed
+    # sequence knows in advance (docs/flow-solver.md, "Steady convergence").
+    MARCH_THETA_LOW = 2.5   # theta_min times the largest stiffness of the finest cells
+    MARCH_THETA_START = 10.0
+    MARCH_THETA_MAX = 1e4
+    MARCH_THETA_MIN = 0.3
+    MARCH_COUNT = 5
+    MARCH_ALPHA_H = 0.02
+    MARCH_GROW_AFTER = 2
+    MARCH_RISE = 30.0
+    MARCH_PATIENCE = 8
+    MARCH_CUT = 4.0
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
                  graphs: bool | None = None):
@@ -626,6 +709,21 @@ class FlowSolver:
         """Default alpha_p = STEADY_ALPHA_H / (finest x spacing in chords)."""
         return self.STEADY_ALPHA_H / float(np.min(np.diff(self.grid.xi)) * self.grid.chord.min())
 
+    @property
+    def march_theta_min(self) -> float:
+        """Smallest theta of the adaptive march: MARCH_THETA_LOW over the largest
+        eigenvalue scale of the factors, max(1/(c dxi^2), c/dy^2, c/dz^2) on the finest
+        cells (the classic ADI rule: the sequence's low end damps the grid's
+        highest-frequency error; the slender body alone, dz = R/4, needs 1e-4 where the
+        wing grids take 1e-3)."""
+        g = self.grid
+        c_lo, c_hi = float(np.min(g.chord)), float(np.max(g.chord))
+        lam = 1.0 / (c_lo * float(np.min(np.diff(g.xi))) ** 2)
+        for coords in (g.y, g.z):
+            if len(coords) > 1:
+                lam = max(lam, c_hi / float(np.min(np.diff(coords))) ** 2)
+        return min(self.MARCH_THETA_LOW / lam, 0.1 * self.MARCH_THETA_START)
+
     @classmethod
     def adi_parameters(cls, count: int | None = None, theta_range=None):
         """Geometric sequence of pseudo-time parameters theta, cycled by :meth:`steady`
@@ -640,15 +738,31 @@ class FlowSolver:
         """March the steady equation (time terms off) to ``tolerance`` in max |R|.
 
         Checks (one host read of max |R| and of Gamma) every ``check_every`` iterations;
-        ``progress(iteration, residual)`` is called at each. The converged state becomes
-        the rest state of a following time march (:meth:`start_from_rest`).
+        ``progress(iteration, residual)`` is called at each. ``parameters`` given: that
+        fixed pseudo-time sequence, cycled (and ``alpha_pseudo``, default
+        STEADY_ALPHA_H); not given: the adaptive march (see MARCH_* above; checks on
+        whole cycles of its sequence, the state kept at the lowest max |R| so far).
+        The converged state becomes the rest state of a following time march
+        (:meth:`start_from_rest`).
         """
         tm = self.case.time
         max_iterations = tm.steady_steps if max_iterations is None else max_iterations
         tolerance = tm.steady_tolerance if tolerance is None else tolerance
-        params = self.adi_parameters() if parameters is None else np.asarray(parameters)
-        alpha_pseudo = self.steady_alpha if alpha_pseudo is None else alpha_pseudo
-        self._write_scheme(STEADY, 1.0, alpha_pseudo, params)
+        # a supersonic free stream keeps the fixed sequence: the slow creep of its
+        # trailing-edge shocks reads as a stall to the adaptive march (M 1.141 section:
+        # stuck at max |R| 0.4 with theta cut to its floor; fixed: 1e-9 in 10 400)
+        adaptive = parameters is None and self.coefficients.E > 0.0
+        if parameters is None and not adaptive:
+            parameters = self.adi_parameters()
+        if adaptive:
+            n_seq = self.MARCH_COUNT
+            check_every = max(n_seq, (check_every // n_seq) * n_seq)
+            alpha_pseudo = (self.steady_alpha * self.MARCH_ALPHA_H / self.STEADY_ALPHA_H
+                            if alpha_pseudo is None else alpha_pseudo)
+            ctl = _MarchControl(self, alpha_pseudo)
+        else:
+            alpha_pseudo = self.steady_alpha if alpha_pseudo is None else alpha_pseudo
+            self._write_scheme(STEADY, 1.0, alpha_pseudo, np.asarray(parameters))
         out = SteadyResult(0, False)
         j_mid = int(np.argmax(self.grid.span_mask)) if self.grid.span == "2d" else \
             int(np.argmin(np.abs(self.grid.y - 0.5 * self.grid.planform.right.tip_y)))
@@ -659,18 +773,26 @@ class FlowSolver:
                 self.iterate_block(n)
                 it += n
                 r = self.residual_norm()
-                out.residual.append((it, r))
-                out.circulation.append((it, float(self.state.gam_te.numpy()[j_mid])))
                 if not self.is_finite():  # the last update may have gone where R did not
                     r = math.inf
+                seen = r
+                if adaptive and ctl.check(r, it):
+                    r = ctl.best   # put back: the lowest-residual state is the current one
+                out.residual.append((it, r))
+                out.circulation.append((it, float(self.state.gam_te.numpy()[j_mid])))
                 if progress is not None:
-                    progress(it, r)
+                    progress(it, seen)
                 if not math.isfinite(r) or r > 1e300:
                     raise NonFiniteFlowError(f"steady march went non-finite at iteration {it}")
                 if r < tolerance:
                     out.converged = True
                     break
+            if adaptive and not out.converged and ctl.best < r:
+                ctl.restore()   # end on the lowest-residual state met
+                out.residual.append((it, ctl.best))
             out.iterations = it
+            if adaptive:
+                out.theta_max = ctl.history
             return out
         finally:
             self.start_from_rest()

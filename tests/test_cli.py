@@ -104,16 +104,18 @@ def test_non_finite_run_stops_with_message_and_keeps_last_good_state(tmp_path, m
     def failing(self, n):
         original(self, n)
         count["n"] += n
-        if count["n"] - n < 120 <= count["n"]:  # the flow blows up between two checks
-            self.phi.assign(np.full(self.shape, np.nan))
+        if count["n"] >= 60:  # the flow blows up between two checks, and again after each
+            self.phi.assign(np.full(self.shape, np.nan))  # put-back of the adaptive march
 
     monkeypatch.setattr(FlowSolver, "iterate_block", failing)
     with pytest.raises(RunError) as info:
         run_case(parse_case(RUN_CASE, "tiny.toml"), out, progress=False)
     msg = str(info.value)
-    assert "non-finite" in msg and "iteration 150" in msg and "last_good_state.npz" in msg
+    # checks every 50: NaN at 100, 150, 200 (theta_max cut 10 -> 2.5 -> 0.625 -> 0.3, the
+    # state of iteration 50 put back each time), at 250 with nothing left to cut: the error
+    assert "non-finite" in msg and "iteration 250" in msg and "last_good_state.npz" in msg
     state = np.load(out / "last_good_state.npz")
-    assert str(state["where"]) == "iteration 100" and np.all(np.isfinite(state["phi"]))
+    assert str(state["where"]) == "iteration 50" and np.all(np.isfinite(state["phi"]))
     assert (out / "earlier.txt").read_text() == "kept"
 
 
