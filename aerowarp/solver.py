@@ -160,13 +160,14 @@ class _MarchControl:
         self.theta = solver.MARCH_THETA_START
         self.ceiling = solver.MARCH_THETA_MAX
         self.best, self.good = math.inf, solver.state.copy()
-        self.streak = self.stall = 0
+        self.streak = self.stall = self.grace = 0
         self.history = [(0, self.theta)]
         self.checks = 0
         self._write()
 
     def _write(self):
         s = self.s
+        self.grace = s.MARCH_GRACE   # a new sequence starts with a transient: not a stall
         self.s._write_scheme(STEADY, 1.0, self.alpha, s.adi_parameters(
             s.MARCH_COUNT, (s.march_theta_min, self.theta)))
 
@@ -188,7 +189,10 @@ class _MarchControl:
                 self._write()
             return False
         self.streak = 0
-        self.stall += 1
+        if self.grace > 0:
+            self.grace -= 1
+        else:
+            self.stall += 1
         if math.isfinite(r) and r < s.MARCH_RISE * self.best and self.stall < s.MARCH_PATIENCE:
             return False
         if self.theta <= s.MARCH_THETA_MIN:    # nothing left to cut
@@ -238,7 +242,8 @@ class FlowSolver:
     # MARCH_THETA_START, doubles after MARCH_GROW_AFTER checks that each set a new lowest
     # max |R|, up to MARCH_THETA_MAX, and is cut by MARCH_CUT (the state put back to the
     # lowest-residual one) when max |R| rises MARCH_RISE times above that lowest or sets no
-    # new lowest for MARCH_PATIENCE checks. Why: on the 10-chord grids the slowest error
+    # new lowest for MARCH_PATIENCE checks (the MARCH_GRACE checks after each change of
+    # the sequence not counted). Why: on the 10-chord grids the slowest error
     # is the far field's smooth one, which only a theta of thousands removes in a few
     # hundred iterations (max |R| 3e-4 after 900 iterations at theta <= 10, 1e-8 after
     # 510 at theta <= 3000, AR 5 wing at M 0.875); but the terms the factors leave explicit
@@ -253,7 +258,8 @@ class FlowSolver:
     MARCH_ALPHA_H = 0.02
     MARCH_GROW_AFTER = 2
     MARCH_RISE = 30.0
-    MARCH_PATIENCE = 8
+    MARCH_PATIENCE = 12
+    MARCH_GRACE = 3
     MARCH_CUT = 4.0
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,

@@ -4,9 +4,12 @@ Both solve the same discrete equation R = 0, so the fixed pseudo-time sequence (
 1e-4 to 10, the default until 0.2) is the independent reference: the adaptive march
 must reach the same phi (to the level its tolerance leaves) and CL, faster where the
 far field's smooth error is what limits the fixed sequence (an untapered wing), and
-must put the state back and cut theta when a theta is too large for the grid (a
-tapered swept wing started at theta_max 1e4).
+must put the state back and cut theta when a theta is too large for the grid (the
+shipped RAE wing-body, tapered and swept, on a coarser grid, started at theta_max 1e3).
 """
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -42,6 +45,15 @@ max_stretch = 1.25
 """, "march.toml")
 
 
+def rae_coarse():
+    """cases/paper/rae_wing_body.toml (M 0.80, 1 deg) on a 60 x 38 x 54 grid."""
+    text = (Path(__file__).parents[1] / "cases" / "paper" / "rae_wing_body.toml").read_text()
+    for key, value in (("points_on_chord", 16), ("points_on_semispan", 8),
+                       ("edge_spacing", 0.03), ("tip_spacing", 0.15)):
+        text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, flags=re.M)
+    return parse_case(text, "rae_coarse.toml")
+
+
 def march(case, grid, fixed=False, theta_start=None):
     s = FlowSolver(case, grid)
     if theta_start is not None:
@@ -56,8 +68,9 @@ def march(case, grid, fixed=False, theta_start=None):
 CASES = [
     # untapered AR 5, M 0.875, a shock: fixed 3520 iterations, adaptive 510 (far-field mode)
     ("rectangular transonic", wing(0.875, 1.0, 0.0, 0.0), None, 0.25, 1e-6),
-    # tapered 0.3, LE sweep 35 deg, 1 deg, M 0.85, from theta_max 1e4: cut back to 20-40
-    ("tapered from 1e4", wing(0.85, 0.3, 35.0, 1.0), 1e4, 1.0, 1e-6),
+    # the RAE wing-body from theta_max 1e3: diverges at once, cut to 16-31 (fixed 790
+    # iterations, this start 1090: the recovery costs at most as much again)
+    ("rae wing-body from 1e3", rae_coarse(), 1e3, 2.0, 1e-6),
 ]
 
 
