@@ -727,9 +727,17 @@ def statements(res):
 
 def write_page(res, doc, level, args):
     from aerowarp import __version__
+    ran = {}   # the release that ran each part (results from before 0.2.0 say none: 0.1.2)
+    for p, v in res.get("_times", {}).items():
+        ran.setdefault(v.get("version", "0.1.2"), []).append(p)
+    if len(ran) > 1:
+        rel = "; ".join(f"{v}: {', '.join(ps)}" for v, ps in sorted(ran.items()))
+        rel = f"aerowarp releases by part, {rel}"
+    else:
+        rel = f"aerowarp {next(iter(ran), __version__)}"
     L = [f"# Guruswamy & Tu's modal-symmetry study, reproduced ({level.name} run)", "",
          "Every figure and number below is written by `python scripts/reproduce_paper.py"
-         f"{' --quick' if level.name == 'quick' else ''}` (aerowarp {__version__}); each "
+         f"{' --quick' if level.name == 'quick' else ''}` ({rel}); each "
          "section names the part (`--parts`) that makes it. The paper: Guruswamy & Tu, "
          "\"Effects of modal symmetry on transonic aeroelastic characteristics of wing-body "
          "configurations\" (ATRAN3S / XTRAN3S-Ames).", ""]
@@ -752,7 +760,7 @@ def write_page(res, doc, level, args):
           "pressures are not public here. Stand-in: a tangent-ogive nose (30 % of the length) on "
           "a cylinder, 5.74 root chords long, fineness 10, the wing's root leading edge at 48 % "
           "of the length, tabulated (`kind = \"table\"`); `kind = \"rae\"` is refused with a "
-          "message pointing to it. RAE 101 9 % is replaced by NACA 0009; M 0.80, 1 deg (at M 0.90 the steady march stalls at a max residual of 20 to 50, on the case's grid and a coarse one: left to the steady-convergence issue).",
+          "message pointing to it. RAE 101 9 % is replaced by NACA 0009; M 0.80, 1 deg (at M 0.90 the fixed steady sequence of releases before 0.2.0 diverged, max residual 20 to 50; the adaptive march of 0.2.0 converges it, 1e-8 in 1610 iterations, CL 0.1234, not rerun here).",
           "- **The rectangular wing-body structure**: the paper's comes from its Ref. 13 "
           "(Doggett, Rainey & Morgan, NASA TM X-79, 1959), whose properties are not public "
           "here. Assumed: a uniform aluminium plate insert of 1.75 % of the chord (a 1-ft "
@@ -1027,7 +1035,9 @@ def main(argv=None):
                 globals()[f"part_{p}"](res, args, level, figs, cluster, work)
             else:
                 globals()[f"part_{p}"](res, args, level, figs)
+            from aerowarp import __version__
             res["_times"][p] = {"seconds": time.time() - t0, "device": device_name(args.device),
+                                "version": __version__,
                                 "jobs": args.jobs if p in ("boundary", "fighter", "store")
                                 else 1, "host": f"{os.cpu_count()}-core host"}
             store.write_text(json.dumps(without_histories(res), indent=1))  # every part
