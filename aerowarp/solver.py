@@ -246,21 +246,22 @@ class FlowSolver:
     # the sequence not counted). Why: on the 10-chord grids the slowest error
     # is the far field's smooth one, which only a theta of thousands removes in a few
     # hundred iterations (max |R| 3e-4 after 900 iterations at theta <= 10, 1e-8 after
-    # 510 at theta <= 3000, AR 5 wing at M 0.875); but the terms the factors leave explicit
-    # (the sheared grid's xi_y phi_xi eta across a tapered wing's root kink, the downstream
-    # condition) bound the stable theta at 3 to 30 on tapered wings, which no fixed
-    # sequence knows in advance (docs/flow-solver.md, "Steady convergence").
+    # 510 at theta <= 3000, AR 5 wing at M 0.875); but on tapered wings the stable theta is
+    # 3 to 30 (the error grows where the sheared grid's xi_y jumps; the mixed xi-eta term
+    # the factors leave explicit is the likely bound), which no fixed sequence knows in
+    # advance (docs/flow-solver.md, "Steady convergence").
     MARCH_THETA_LOW = 2.5   # theta_min times the largest stiffness of the finest cells
     MARCH_THETA_START = 10.0
     MARCH_THETA_MAX = 1e4
     MARCH_THETA_MIN = 0.3
     MARCH_COUNT = 5
     MARCH_ALPHA_H = 0.02
-    MARCH_GROW_AFTER = 2
+    MARCH_GROW_AFTER = 3     # 2: AGARD 445.6 at M 0.96 took 3940 iterations, 3: 2040
     MARCH_RISE = 30.0
     MARCH_PATIENCE = 12
     MARCH_GRACE = 3
     MARCH_CUT = 4.0
+    MARCH_CHECK_EVERY = 10   # iterations between its decisions: two whole sequences
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
                  graphs: bool | None = None):
@@ -746,8 +747,10 @@ class FlowSolver:
         Checks (one host read of max |R| and of Gamma) every ``check_every`` iterations;
         ``progress(iteration, residual)`` is called at each. ``parameters`` given: that
         fixed pseudo-time sequence, cycled (and ``alpha_pseudo``, default
-        STEADY_ALPHA_H); not given: the adaptive march (see MARCH_* above; checks on
-        whole cycles of its sequence, the state kept at the lowest max |R| so far).
+        STEADY_ALPHA_H); not given: the adaptive march (see MARCH_* above; it reads max |R|
+        every MARCH_CHECK_EVERY iterations, whole cycles of its sequence, whatever
+        ``check_every``, which then sets only how often ``progress`` is called; the state
+        kept at the lowest max |R| so far).
         The converged state becomes the rest state of a following time march
         (:meth:`start_from_rest`).
         """
@@ -760,9 +763,12 @@ class FlowSolver:
         adaptive = parameters is None and self.coefficients.E > 0.0
         if parameters is None and not adaptive:
             parameters = self.adi_parameters()
+        block = check_every   # iterations between two reads of max |R|
         if adaptive:
-            n_seq = self.MARCH_COUNT
-            check_every = max(n_seq, (check_every // n_seq) * n_seq)
+            # the march decides on its own cadence, whatever the caller's progress
+            # interval (at checks every 50, as `aerowarp run` asks, theta_max grew five
+            # times slower: the AR 5 wing took 1050 iterations instead of 630)
+            block = self.MARCH_CHECK_EVERY
             alpha_pseudo = (self.steady_alpha * self.MARCH_ALPHA_H / self.STEADY_ALPHA_H
                             if alpha_pseudo is None else alpha_pseudo)
             ctl = _MarchControl(self, alpha_pseudo)
@@ -772,10 +778,10 @@ class FlowSolver:
         out = SteadyResult(0, False)
         j_mid = int(np.argmax(self.grid.span_mask)) if self.grid.span == "2d" else \
             int(np.argmin(np.abs(self.grid.y - 0.5 * self.grid.planform.right.tip_y)))
-        it = 0
+        it = reported = 0
         try:
             while it < max_iterations:
-                n = min(check_every, max_iterations - it)
+                n = min(block, max_iterations - it)
                 self.iterate_block(n)
                 it += n
                 r = self.residual_norm()
@@ -786,16 +792,19 @@ class FlowSolver:
                     r = ctl.best   # put back: the lowest-residual state is the current one
                 out.residual.append((it, r))
                 out.circulation.append((it, float(self.state.gam_te.numpy()[j_mid])))
-                if progress is not None:
+                done = r < tolerance or it >= max_iterations or not math.isfinite(seen)
+                if progress is not None and (done or it - reported >= check_every):
                     progress(it, seen)
+                    reported = it
                 if not math.isfinite(r) or r > 1e300:
                     raise NonFiniteFlowError(f"steady march went non-finite at iteration {it}")
                 if r < tolerance:
                     out.converged = True
                     break
             if adaptive and not out.converged and ctl.best < r:
-                ctl.restore()   # end on the lowest-residual state met
-                out.residual.append((it, ctl.best))
+                ctl.restore()   # end on the lowest-residual state met (the record says so)
+                out.residual[-1] = (it, ctl.best)
+                out.circulation[-1] = (it, float(self.state.gam_te.numpy()[j_mid]))
             out.iterations = it
             if adaptive:
                 out.theta_max = ctl.history

@@ -43,6 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
+from aerowarp import __version__
+
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases" / "paper"
 PARTS = ("rae", "cylinder", "modes", "loads", "boundary", "fighter", "store")
@@ -726,7 +728,6 @@ def statements(res):
 
 
 def write_page(res, doc, level, args):
-    from aerowarp import __version__
     ran = {}   # the release that ran each part (results from before 0.2.0 say none: 0.1.2)
     for p, v in res.get("_times", {}).items():
         ran.setdefault(v.get("version", "0.1.2"), []).append(p)
@@ -1035,7 +1036,6 @@ def main(argv=None):
                 globals()[f"part_{p}"](res, args, level, figs, cluster, work)
             else:
                 globals()[f"part_{p}"](res, args, level, figs)
-            from aerowarp import __version__
             res["_times"][p] = {"seconds": time.time() - t0, "device": device_name(args.device),
                                 "version": __version__,
                                 "jobs": args.jobs if p in ("boundary", "fighter", "store")

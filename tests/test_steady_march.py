@@ -6,6 +6,9 @@ must reach the same phi (to the level its tolerance leaves) and CL, faster where
 far field's smooth error is what limits the fixed sequence (an untapered wing), and
 must put the state back and cut theta when a theta is too large for the grid (the
 shipped RAE wing-body, tapered and swept, on a coarser grid, started at theta_max 1e3).
+The low end of the sequence (march_theta_min, from the finest cells) is what lets the
+slender body alone converge in tests/test_body_flow.py (at 1e-3 it crept to max |R| 0.18
+in 4000 iterations).
 """
 import re
 from pathlib import Path
@@ -18,40 +21,31 @@ from aerowarp.grid import build_grid
 from aerowarp.solver import FlowSolver
 
 
-def wing(mach, taper, sweep, alpha):
-    return parse_case(f"""
-[flow]
-mach = {mach}
-alpha_deg = {alpha}
-coefficients = "ames"
-[wing.right]
-tip_chord = {taper}
-semispan = 2.5
-sweep_le_deg = {sweep}
-section = "parabolic_arc"
-thickness = 0.06
-[grid]
-span = "half"
-points_on_chord = 16
-edge_spacing = 0.03
-plane_spacing = 0.04
-upstream = 8
-downstream = 8
-vertical = 8
-points_on_semispan = 8
-tip_spacing = 0.2
-beyond_tip = 4
-max_stretch = 1.25
-""", "march.toml")
+CASES_DIR = Path(__file__).parents[1] / "cases"
+
+
+def coarsened(name, **grid):
+    """A shipped case with the [grid] keys ``grid`` put in (replaced or added)."""
+    text = (CASES_DIR / name).read_text()
+    for key, value in grid.items():
+        value = f'"{value}"' if isinstance(value, str) else value
+        text, n = re.subn(rf"^{key} = .*$", f"{key} = {value}", text, flags=re.M)
+        if n == 0:
+            text = text.replace("[grid]\n", f"[grid]\n{key} = {value}\n", 1)
+    return parse_case(text, f"coarse_{Path(name).name}")
+
+
+def ar5_coarse():
+    """cases/rectangular_wing_ar5.toml (M 0.875, a shock) on a 54 x 17 x 36 half span."""
+    return coarsened("rectangular_wing_ar5.toml", span="half", points_on_chord=16,
+                     edge_spacing=0.03, upstream=8.0, downstream=8.0, vertical=8.0,
+                     points_on_semispan=8, tip_spacing=0.2, max_stretch=1.25)
 
 
 def rae_coarse():
     """cases/paper/rae_wing_body.toml (M 0.80, 1 deg) on a 60 x 38 x 54 grid."""
-    text = (Path(__file__).parents[1] / "cases" / "paper" / "rae_wing_body.toml").read_text()
-    for key, value in (("points_on_chord", 16), ("points_on_semispan", 8),
-                       ("edge_spacing", 0.03), ("tip_spacing", 0.15)):
-        text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, flags=re.M)
-    return parse_case(text, "rae_coarse.toml")
+    return coarsened("paper/rae_wing_body.toml", points_on_chord=16, points_on_semispan=8,
+                     edge_spacing=0.03, tip_spacing=0.15)
 
 
 def march(case, grid, fixed=False, theta_start=None):
@@ -66,8 +60,8 @@ def march(case, grid, fixed=False, theta_start=None):
 
 # (name, case, theta_max to start from, most adaptive/fixed iterations, phi tolerance)
 CASES = [
-    # untapered AR 5, M 0.875, a shock: fixed 3520 iterations, adaptive 510 (far-field mode)
-    ("rectangular transonic", wing(0.875, 1.0, 0.0, 0.0), None, 0.25, 1e-6),
+    # untapered AR 5, M 0.875, a shock: fixed 3520 iterations, adaptive 570 (far-field mode)
+    ("rectangular transonic", ar5_coarse(), None, 0.25, 1e-6),
     # the RAE wing-body from theta_max 1e3: diverges at once, cut to 16-31 (fixed 790
     # iterations, this start 1090: the recovery costs at most as much again)
     ("rae wing-body from 1e3", rae_coarse(), 1e3, 2.0, 1e-6),
@@ -89,13 +83,3 @@ def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_st
         thetas = [t for _, t in got.theta_max]
         assert sum(b < a for a, b in zip(thetas, thetas[1:])) >= 2
         assert max(thetas[1:]) < theta_start
-
-
-def test_adaptive_march_floor_is_the_grid_stiffness():
-    """theta_min = 2.5 / max(1/(c dxi^2), c/dy^2, c/dz^2) on the finest cells."""
-    case = wing(0.875, 1.0, 0.0, 0.0)
-    g = build_grid(case)
-    s = FlowSolver(case, g)
-    lam = max(1.0 / np.diff(g.xi).min() ** 2, 1.0 / np.diff(g.y).min() ** 2,
-              1.0 / np.diff(g.z).min() ** 2)
-    assert s.march_theta_min == pytest.approx(2.5 / lam, rel=1e-12)
