@@ -761,7 +761,7 @@ def write_page(res, doc, level, args):
           "pressures are not public here. Stand-in: a tangent-ogive nose (30 % of the length) on "
           "a cylinder, 5.74 root chords long, fineness 10, the wing's root leading edge at 48 % "
           "of the length, tabulated (`kind = \"table\"`); `kind = \"rae\"` is refused with a "
-          "message pointing to it. RAE 101 9 % is replaced by NACA 0009; M 0.80, 1 deg (at M 0.90 the fixed steady sequence of releases before 0.2.0 diverged, max residual 20 to 50; the adaptive march of 0.2.0 converges it, 1e-8 in 1610 iterations, CL 0.1234, not rerun here).",
+          "message pointing to it. RAE 101 9 % is replaced by NACA 0009; M 0.80, 1 deg (at M 0.90 the fixed steady sequence of releases before 0.2.0 diverged, max residual 20 to 50; the adaptive march of 0.2.0 converges it, 1e-8 in 1600 iterations, CL 0.1234, not rerun here).",
           "- **The rectangular wing-body structure**: the paper's comes from its Ref. 13 "
           "(Doggett, Rainey & Morgan, NASA TM X-79, 1959), whose properties are not public "
           "here. Assumed: a uniform aluminium plate insert of 1.75 % of the chord (a 1-ft "
