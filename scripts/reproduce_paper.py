@@ -923,10 +923,11 @@ def write_page(res, doc, level, args):
             w = unconverged(s[f"fighter {sym}"])
             if w:
                 L += [f"**The {sym} responses start from a steady flow that did not converge**"
-                      f"{w}: at M 0.90 the steady march about this wing-body stalls, as it "
-                      "does about the RAE wing-body at M 0.90 (left to the steady-convergence "
-                      "issue). These fighter numbers are not to be trusted until it "
-                      "converges.", ""]
+                      f"{w}: at M 0.90 the march about this tapered wing-body is slow (its "
+                      "sheared far field bounds the pseudo-time step; docs/flow-solver.md, "
+                      "'Steady convergence'); the case's steady_steps (12 000 from 0.2.0) "
+                      "lets it reach 1e-8. Run this part again before trusting these "
+                      "numbers.", ""]
     if "store" in res and "symmetric M 0.875" in res.get("boundary", {}).get("searches", {}):
         st = res["store"]
         s = res["boundary"]["searches"]
@@ -943,24 +944,55 @@ def write_page(res, doc, level, args):
               "Its steady flow" + (unconverged(st) or " converged to max |R| < 1e-8") + ".",
               ""]
     if level.name == "full":
-        L += ["## The full study's cost", "",
-              "Measured on the 2-core CPU (release 0.1.2): a response on the 92 x 50 x 50 "
-              "grid (841 steps, automatic sub-iterations) took 331 s with one other run on the "
-              "two cores and 411 to 665 s with two others, the steady march 106 s (5110 "
-              "iterations), the loads 5 to 11 minutes a Mach number. The quick run's "
-              "searches took 53 responses for the boundary, 12 for the fighter and 5 for the "
-              "store; at these costs the whole full study (the fine-grid loads at about "
-              "twice the paper grid's) would take about 4.5 to 5 hours on the two cores, "
-              "one worker a core. It has not been run whole: no GPU machine could be had in "
-              "this session (the GPU's wall time is not measured). Run it with "
-              "`python scripts/reproduce_paper.py --device cuda:0 --jobs 4` on a GPU "
-              "machine.", ""]
+        L += ["## The full study's cost", ""] + full_cost_lines(res) + [""]
     L += ["## Wall times", "", "| part | wall time | device | where |", "|---|---|---|---|"]
     for k, v in res.get("_times", {}).items():
-        L.append(f"| {k} | {v['seconds'] / 60:.1f} min | {v['device']} | {v['jobs']} "
+        L.append(f"| {k} | {minutes(v['seconds'])} | {v['device']} | {v['jobs']} "
                  f"worker(s), {v['host']} |")
     L.append("")
     doc.write_text("\n".join(L))
+
+
+def minutes(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
+
+
+# Measured on the 2-core CPU with release 0.1.2 (the full boundary's first refinement and
+# the loads; docs/paper/README.md of that release): the costs the CPU estimate rests on.
+CPU_COSTS = ("On the 2-core CPU (measured with release 0.1.2): a response on the 92 x 50 x 50 "
+             "grid (841 steps, automatic sub-iterations) took 331 s with one other run on the "
+             "two cores and 411 to 665 s with two others, its steady march 106 s, the loads 5 "
+             "to 11 minutes a Mach number; at these costs the whole full study would take "
+             "about 4.5 to 5 hours on the two cores, one worker a core (not run whole there).")
+
+
+def full_cost_lines(res) -> list:
+    """The cost paragraph of the full page: this run's wall times by part (their sum when
+    every part ran on one device), the responses each search took, and the CPU estimate."""
+    times = res.get("_times", {})
+    out = []
+    devices = {v["device"] for v in times.values()}
+    if set(PARTS) <= set(times) and len(devices) == 1:
+        total = sum(v["seconds"] for v in times.values())
+        jobs = max(v["jobs"] for v in times.values())
+        host = next(iter(times.values()))["host"]
+        out.append(f"This run: the whole full study in {minutes(total)} on "
+                   f"{next(iter(devices))} ({jobs} workers sharing it, {host}; the sum of "
+                   "the parts' wall times below).")
+    counts = []
+    for part in ("boundary", "fighter"):
+        s = res.get(part, {}).get("searches", {})
+        pts = [p for v in s.values() for p in v.get("points", [])]
+        if pts:
+            w = [p["wall_seconds"] for p in pts]
+            counts.append(f"{len(pts)} responses for the {part} ({min(w):.0f} to "
+                          f"{max(w):.0f} s each, {times.get(part, {}).get('jobs', 1)} at once)")
+    if res.get("store", {}).get("points"):
+        counts.append(f"{len(res['store']['points'])} for the store")
+    if counts:
+        out.append("The searches took " + ", ".join(counts) + ".")
+    out.append(CPU_COSTS)
+    return [" ".join(out)]
 
 
 def without_histories(res):
