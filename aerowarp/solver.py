@@ -37,6 +37,7 @@ from .flow import tsp_coefficients
 from .kernels import body as KB
 from .kernels import cut as KC
 from .kernels import farfield as KF
+from .kernels import march as KM
 from .kernels import loads as KL
 from .kernels import residual as KR
 from .kernels import sweeps as KS
@@ -220,7 +221,10 @@ class FlowSolver:
     ``device``: ``cpu`` (default), ``cuda[:n]`` or ``auto``. ``z_transposed``: solve
     z-lines on a transposed copy (coalesced on a GPU; the default on CUDA) instead of
     in place. ``graphs``: capture a time step (and blocks of steady iterations) once
-    and replay it (default: on).
+    and replay it (default: on). ``lane_march``: compute the residual and L_xi's
+    diagonals in one pass of k-lanes marching in x (:mod:`.kernels.march`; the same
+    numbers to the bit, about three times faster on one CPU thread; default: on the CPU
+    where nz has a lane width).
     """
 
     # Steady march defaults. They set how fast the iteration converges, not what it
@@ -264,7 +268,7 @@ class FlowSolver:
     MARCH_CHECK_EVERY = 10   # iterations between its decisions: two whole sequences
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
-                 graphs: bool | None = None):
+                 graphs: bool | None = None, lane_march: bool | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -276,6 +280,12 @@ class FlowSolver:
         self.shape = (nx, ny, nz)
         dev = self.device
         self.use_graphs = True if graphs is None else bool(graphs)
+        width = KM.lane_width(nz)
+        if lane_march and (width == 0 or wp.get_device(dev).is_cuda):
+            raise ValueError(f"lane_march needs the CPU and nz divisible by one of "
+                             f"{KM.WIDTHS} (nz = {nz}, device {dev})")
+        self.lane_width = width if (lane_march or (lane_march is None and width and
+                                                   not wp.get_device(dev).is_cuda)) else 0
 
         def arr(a, dtype=wp.float64):
             return wp.array(np.ascontiguousarray(a), dtype=dtype, device=dev)
@@ -382,6 +392,8 @@ class FlowSolver:
                 s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, co, self.scheme, self.w_up, self.w_lo, s.gam,
                 self.theta, self.rhs, self.res], device=dev)),
         ]
+        if self.lane_width:
+            out[-1] = ("residual + x-diagonals", self._lane_march_launch())
         if self.body_condition is not None:
             box = self.body_condition.box_shape
             out.append(("body residual", lambda: wp.launch(KB.body_residual_kernel, dim=box, inputs=[
@@ -407,17 +419,18 @@ class FlowSolver:
             if axis == 0:
                 v = [plan.view(line_view(q, axis)) for q in (self.a, self.b, self.c)]
                 source, src = stored_source, stored_diagonals(*v, plan.lane_type)
-                out.append(("x-diagonals", lambda: wp.launch(KS.x_diagonals_kernel, dim=sh, inputs=[
-                    s.phi, g, co, self.theta, self.alpha, self.alpha_sup, self.a, self.b, self.c],
-                    device=dev)))
+                if not self.lane_width:   # else made with the residual
+                    out.append(("x-diagonals", lambda: wp.launch(
+                        KS.x_diagonals_kernel, dim=sh, inputs=[
+                            s.phi, g, co, self.theta, self.alpha, self.alpha_sup, self.a,
+                            self.b, self.c], device=dev)))
             else:
                 source = KS.y_sweep_source if axis == 1 else KS.z_sweep_source
                 src = self._sweep_struct(source, plan)
             out.append((f"{'xyz'[axis]}-lines", lambda plan=plan, src=src, d=d, sc=sc,
                         source=source: plan.launch(src, d, d, sc, source=source)))
         out += [
-            ("update", lambda: wp.launch(KT.update_kernel, dim=sh, inputs=[
-                s.phi, self.rhs, s.counters], device=dev)),
+            ("update", self._update_launch()),
             ("downstream", lambda: wp.launch(KF.downstream_kernel, dim=(ny, nz), inputs=[
                 s.phi, s.phi_n, s.phi_n1, g, self.scheme], device=dev)),
             ("wake", lambda: wp.launch(KC.wake_kernel, dim=ny, inputs=[
@@ -425,6 +438,34 @@ class FlowSolver:
                 s.gam_te], device=dev)),
         ]
         return out
+
+    def _update_launch(self):
+        s, dev = self.state, self.device
+        if not self.lane_width:
+            return lambda: wp.launch(KT.update_kernel, dim=self.shape, inputs=[
+                s.phi, self.rhs, s.counters], device=dev)
+        W = self.lane_width
+        flat = [KM.lane_views_1d(a.reshape(-1), W, a.size // W) for a in (s.phi, self.rhs)]
+        kernel = KT.make_update_lanes(W)
+        return lambda: wp.launch(kernel, dim=s.phi.size // W, inputs=[*flat, s.counters],
+                                 device=dev)
+
+    def _lane_march_launch(self):
+        """The launch of :func:`.kernels.march.make_residual_march` on this solver's arrays
+        (lane views made once: the arrays stay in place)."""
+        W, s, g, nz = self.lane_width, self.state, self.tsp_grid, self.shape[2]
+        lanes = KM.lane_views
+        kernel = KM.make_residual_march(W)
+        inputs = [lanes(s.phi, W), lanes(s.phi, W, -1), lanes(s.phi, W, 1),
+                  lanes(s.phi_n, W), lanes(s.phi_n1, W), lanes(s.phi_n2, W),
+                  s.phi, s.phi_n, s.phi_n1, g, self.coef, self.scheme, self.w_up, self.w_lo,
+                  s.gam, self.theta, self.alpha, self.alpha_sup,
+                  KM.lane_views_1d(g.inv_hz, W, nz // W), KM.lane_views_1d(g.inv_hz, W, nz // W, 1),
+                  KM.lane_views_1d(g.inv_wz, W, nz // W),
+                  lanes(self.rhs, W), lanes(self.res, W),
+                  lanes(self.a, W), lanes(self.b, W), lanes(self.c, W)]
+        dim = (self.shape[1], nz // W)
+        return lambda: wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
 
     def _sweep_struct(self, source, plan):
         Struct, _ = source(plan.lane_type)

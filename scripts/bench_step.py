@@ -101,27 +101,40 @@ def main():
         return aeroelastic_cost(devices, args.reps)
     for dev in devices:
         print(f"\ndevice {dev}: {wp.get_device(dev).name}")
+        # the CPU's lane march (kernels/march.py) beside its baseline, the point kernels
+        forms = ([("point kernels", False), ("lane march", True)]
+                 if not wp.get_device(dev).is_cuda else [("point kernels", None)])
         for gname, refine, stretch in grids:
             case = parse_case(case_text(refine, stretch), "bench.toml")
             grid = build_grid(case)
-            s = FlowSolver(case, grid, device=dev)
-            s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
             n = grid.size
-            rows = [(name, best_time(fn, args.reps, dev) / n * 1e9) for name, fn in kernels_of(s)]
-            total = sum(t for _, t in rows)
-            whole = best_time(s.iterate, args.reps, dev) / n * 1e9
-            copy = best_time(lambda: wp.copy(s.scratch, s.rhs), args.reps, dev) / n * 1e9
             print(f"{gname}: grid {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = {n:,} points")
-            for name, t in rows:
-                print(f"  {name:14s} {t:9.3f}  {100 * t / total:5.1f} %")
-            print(f"  {'sum of kernels':14s} {total:9.3f}")
-            print(f"  {'iterate()':14s} {whole:9.3f}   (Python launches included)")
-            # the same iteration replayed from a captured graph (CUDA graph, or Warp's CPU graph)
-            with wp.ScopedCapture(device=dev) as cap:
-                s.iterate()
-            graph = best_time(lambda: wp.capture_launch(cap.graph), args.reps, dev) / n * 1e9
-            print(f"  {'graph replay':14s} {graph:9.3f}   ({graph * n * 1e-3:.1f} us per iteration)")
-            print(f"  {'copy baseline':14s} {copy:9.3f}   (one field, wp.copy)")
+            replay = {}
+            for form, lane in forms:
+                s = FlowSolver(case, grid, device=dev, lane_march=lane)
+                s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
+                rows = [(name, best_time(fn, args.reps, dev) / n * 1e9) for name, fn in kernels_of(s)]
+                total = sum(t for _, t in rows)
+                whole = best_time(s.iterate, args.reps, dev) / n * 1e9
+                copy = best_time(lambda: wp.copy(s.scratch, s.rhs), args.reps, dev) / n * 1e9
+                print(f" {form}" + (f" ({s.lane_width} k-lanes a thread)" if s.lane_width else ""))
+                for name, t in rows:
+                    print(f"  {name:22s} {t:9.3f}  {100 * t / total:5.1f} %")
+                print(f"  {'sum of kernels':22s} {total:9.3f}")
+                print(f"  {'iterate()':22s} {whole:9.3f}   (Python launches included)")
+                # the same iteration replayed from a captured graph (CUDA graph, or Warp's
+                # CPU graph)
+                with wp.ScopedCapture(device=dev) as cap:
+                    s.iterate()
+                graph = best_time(lambda: wp.capture_launch(cap.graph), args.reps, dev) / n * 1e9
+                replay[form] = graph
+                print(f"  {'graph replay':22s} {graph:9.3f}   ({graph * n * 1e-3:.1f} us per "
+                      f"iteration, {graph / copy:.0f} field copies)")
+                print(f"  {'copy baseline':22s} {copy:9.3f}   (one field, wp.copy)")
+            if len(replay) == 2:
+                a, b = replay["point kernels"], replay["lane march"]
+                print(f" graph replay: point kernels {a:.3f}, lane march {b:.3f} ns/point: "
+                      f"{a / b:.2f} times faster")
 
 
 def body_cost(devices, reps):

@@ -223,7 +223,29 @@ def solver(device, request):
     return s
 
 
-def test_residual_matches_numpy_reference(solver, device):
+def residual_launch(s, form):
+    """The residual (and L_xi's diagonals) as ``form`` computes them: 'point', the point
+    kernels; 'solver', the solver's own launch (on the CPU the lane march of
+    aerowarp.kernels.march, which makes both in one pass)."""
+    launches = dict(s.iteration_launches)
+    if form == "solver":
+        return launches.get("residual + x-diagonals") or launches["residual"]
+    return lambda: wp.launch(KR.residual_kernel, dim=s.shape, inputs=[
+        s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.tsp_grid, s.coef, s.scheme, s.w_up, s.w_lo,
+        s.gam, s.theta, s.rhs, s.res], device=s.device)
+
+
+def x_diagonals_launch(s, form):
+    launches = dict(s.iteration_launches)
+    if form == "solver":
+        return launches.get("residual + x-diagonals") or launches["x-diagonals"]
+    return lambda: wp.launch(KS.x_diagonals_kernel, dim=s.shape, inputs=[
+        s.phi, s.tsp_grid, s.coef, s.theta, s.alpha, s.alpha_sup, s.a, s.b, s.c],
+        device=s.device)
+
+
+@pytest.mark.parametrize("form", ["point", "solver"])
+def test_residual_matches_numpy_reference(solver, device, form):
     s = solver
     rng = np.random.default_rng(3)
     shape = s.shape
@@ -235,9 +257,7 @@ def test_residual_matches_numpy_reference(solver, device):
     s.set_time_weights(BDF2, dt)
     theta = 1.0 / (s.grid.chord * s.coefficients.A * BDF2["b"][0] / dt**2)
     s.theta.assign(theta)
-    wp.launch(KR.residual_kernel, dim=shape,
-              inputs=[s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.tsp_grid, s.coef, s.scheme,
-                      s.w_up, s.w_lo, s.gam, s.theta, s.rhs, s.res], device=device)
+    residual_launch(s, form)()
     w_axis = None
     if s.body_points is not None:  # as FlowSolver.iterate: the body's part after the rest
         # a body in motion: pitch-rate-like Z_x + Z_tau varying along the axis, and other
@@ -321,7 +341,8 @@ def _tridiag(lo, hi):
     return np.eye(n) + np.diag(lo + hi) - np.diag(lo[1:], -1) - np.diag(hi[:-1], 1)
 
 
-def test_x_diagonals_match_numpy_reference(solver, device):
+@pytest.mark.parametrize("form", ["point", "solver"])
+def test_x_diagonals_match_numpy_reference(solver, device, form):
     """L_xi = 1 + alpha delta_back - theta N'_xi with the EO linearisation (i-2 term dropped)."""
     s = solver
     g, t = s.grid, s.coefficients
@@ -336,8 +357,7 @@ def test_x_diagonals_match_numpy_reference(solver, device):
     s.theta.assign(theta)
     s.alpha.assign(alpha)
     s.alpha_sup.assign(alpha_sup)
-    wp.launch(KS.x_diagonals_kernel, dim=s.shape, inputs=[s.phi, s.tsp_grid, s.coef, s.theta,
-              s.alpha, s.alpha_sup, s.a, s.b, s.c], device=device)
+    x_diagonals_launch(s, form)()
     a, b, c = s.a.numpy(), s.b.numpy(), s.c.numpy()
     ihx = np.r_[0, 1 / np.diff(g.xi), 0]
     iw = s.metrics.inv_wx

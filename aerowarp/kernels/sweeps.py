@@ -20,22 +20,17 @@ from .structs import MASK_WING, TS_NONREFLECT, TS_OUTER_BETA, TSPCoef, TSPGrid, 
 wp.set_module_options({"enable_backward": False})
 
 
-@wp.kernel
-def x_diagonals_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
-                       theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
-                       alpha_sup: wp.array(dtype=f64), a: wp.array3d(dtype=f64),
-                       b: wp.array3d(dtype=f64), c: wp.array3d(dtype=f64)):
-    """L_xi = 1 + alpha delta_xi^back - theta N'_xi (tridiagonal, EO-linearised)."""
-    i, j, k = wp.tid()
+@wp.func
+def x_diagonal_row(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
+                   theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
+                   alpha_sup: wp.array(dtype=f64), i: int, j: int, k: int):
+    """(a, b, c) of row i of L_xi = 1 + alpha delta_xi^back - theta N'_xi (EO-linearised)."""
     nx = phi.shape[0]
     inside = False
     if near_body(g, i, j, k):
         inside = g.body_inside[i, j, k] != 0
     if i == 0 or i == nx - 1 or inside:  # identity rows: boundaries, interior of the body
-        a[i, j, k] = f64(0.0)
-        b[i, j, k] = f64(1.0)
-        c[i, j, k] = f64(0.0)
-        return
+        return wp.vec3d(f64(0.0), f64(1.0), f64(0.0))
     ch = g.chord[j]
     th = theta[j]
     iw = g.inv_wx[i]
@@ -68,9 +63,22 @@ def x_diagonals_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
     if wp.min(dflux(co, up), fm) < f64(0.5) * wp.abs(co.E):
         al = al + alpha_sup[j]
     al = al * g.inv_hx[i]
-    a[i, j, k] = -al - th * km * iw + th * mu * iw
-    c[i, j, k] = -th * kp * iw
-    b[i, j, k] = f64(1.0) + al + th * (kp + km) * iw - th * mu * iw
+    return wp.vec3d(-al - th * km * iw + th * mu * iw,
+                    f64(1.0) + al + th * (kp + km) * iw - th * mu * iw,
+                    -th * kp * iw)
+
+
+@wp.kernel
+def x_diagonals_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
+                       theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
+                       alpha_sup: wp.array(dtype=f64), a: wp.array3d(dtype=f64),
+                       b: wp.array3d(dtype=f64), c: wp.array3d(dtype=f64)):
+    """L_xi's diagonals at every point (:func:`x_diagonal_row`)."""
+    i, j, k = wp.tid()
+    v = x_diagonal_row(phi, g, co, theta, alpha, alpha_sup, i, j, k)
+    a[i, j, k] = v[0]
+    b[i, j, k] = v[1]
+    c[i, j, k] = v[2]
 
 
 # ---------------------------------------------------------------- on-the-fly sweep diagonals

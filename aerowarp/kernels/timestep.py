@@ -9,6 +9,8 @@ captured step cycles it by itself. A step starts by shifting the time levels
 clock; the update closes an iteration and counts it.
 """
 
+import functools
+
 import warp as wp
 
 from .structs import (CT_ITER, CT_REST, CT_STEP, CT_SUB, TS_A0, TS_ALPHA_P, TS_B0, TS_DT, TS_FIRST,
@@ -48,6 +50,24 @@ def update_kernel(phi: wp.array3d(dtype=f64), dphi: wp.array3d(dtype=f64),
     if i == 0 and j == 0 and k == 0:
         counters[CT_ITER] = counters[CT_ITER] + 1
         counters[CT_SUB] = counters[CT_SUB] + 1
+
+
+@functools.cache
+def make_update_lanes(width: int):
+    """update_kernel on flat views of ``width``-lane vectors (the CPU: one thread for
+    ``width`` points, SIMD). Launch dim: the field's size / width."""
+    vec = wp.types.vector(length=int(width), dtype=f64)
+
+    def update_lanes(phi: wp.array(dtype=vec), dphi: wp.array(dtype=vec),
+                     counters: wp.array(dtype=wp.int32)):
+        n = wp.tid()
+        phi[n] = phi[n] + dphi[n]
+        if n == 0:
+            counters[CT_ITER] = counters[CT_ITER] + 1
+            counters[CT_SUB] = counters[CT_SUB] + 1
+
+    return wp.kernel(update_lanes, name=f"update_lanes_w{width}", module="unique",
+                     module_options={"enable_backward": False})
 
 
 @wp.kernel

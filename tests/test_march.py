@@ -1,0 +1,94 @@
+"""The CPU lane march (aerowarp.kernels.march: residual and L_xi's diagonals in one pass,
+k-lanes marching in x) against the point kernels it stands in for, bit for bit.
+
+The point kernels are checked against NumPy transcriptions of the operator in
+test_tsp_kernels.py (which also runs the solver's own launch, the lane march on the CPU,
+against them); here the branches of the operator those cases do not reach: the
+symmetry plane, 2-D sections, the linear equation (both signs), a supersonic free
+stream, lane widths 2 to 12, and the time terms on and off.
+"""
+import numpy as np
+import pytest
+
+from aerowarp.case import parse_case
+from aerowarp.grid import build_grid
+from aerowarp.kernels.march import lane_width
+from aerowarp.metrics import MASK_WAKE
+from aerowarp.problems import airfoil_2d, rectangular_wing_ar5
+from aerowarp.solver import BDF2, FlowSolver
+
+from test_tsp_kernels import BODY_CASE, CASE, residual_launch, x_diagonals_launch
+
+HALF_SPAN = rectangular_wing_ar5(points=16, far=4.0)
+CONFIGS = {
+    # name: (case text, coefficients, lane width expected)
+    "full span, swept, tapered": (CASE, None, 10),
+    "wing-body": (BODY_CASE, None, 2),
+    "half span (symmetry plane)": (HALF_SPAN, None, None),
+    "2-D section": (airfoil_2d(0.8, "parabolic_arc", 0.06, points=16, coefficients="ames",
+                                far=4.0), None, None),
+    "linear, subsonic": (CASE, "linear", 10),
+    "supersonic free stream": (CASE.replace("mach = 0.85", "mach = 1.2"), None, 10),
+    "linear, supersonic": (CASE.replace("mach = 0.85", "mach = 1.2"), "linear", 10),
+    "nonreflecting, nz 12": (CASE.replace('far_field = "paper"', 'far_field = "nonreflecting"')
+                             .replace("vertical = 1.0", "vertical = 1.3"), None, 12),
+}
+
+
+def _solver(text, coefficients):
+    if coefficients:
+        text = text.replace('coefficients = "ames"', f'coefficients = "{coefficients}"')
+    case = parse_case(text) if isinstance(text, str) else text   # problems.* give cases
+    return FlowSolver(case, build_grid(case), device="cpu", graphs=False)
+
+
+def _fill(s, rng, unsteady):
+    for a in (s.phi, s.phi_n, s.phi_n1, s.phi_n2):
+        a.assign(0.15 * rng.standard_normal(s.shape))
+    s.gam.assign(np.where(s.metrics.mask == MASK_WAKE, rng.standard_normal(s.shape[:2]), 0.0))
+    if unsteady:
+        s.set_time_weights(BDF2, 0.05)
+    ny = s.shape[1]
+    s.theta.assign(0.02 + 0.01 * np.arange(ny) / ny)
+    s.alpha.assign(0.3 + 0.1 * np.arange(ny) / ny)
+    s.alpha_sup.assign(0.7 * np.ones(ny))
+
+
+def _outputs(s):
+    return [x.numpy().copy() for x in (s.rhs, s.res, s.a, s.b, s.c)]
+
+
+@pytest.mark.parametrize("unsteady", [False, True], ids=["steady", "unsteady"])
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_lane_march_equals_point_kernels(name, unsteady):
+    text, coefficients, width = CONFIGS[name]
+    s = _solver(text, coefficients)
+    assert s.lane_width == lane_width(s.shape[2]) > 0
+    if width is not None:
+        assert s.lane_width == width
+    rng = np.random.default_rng(11)
+    _fill(s, rng, unsteady)
+    residual_launch(s, "point")()
+    x_diagonals_launch(s, "point")()
+    ref = _outputs(s)
+    for x in (s.rhs, s.res, s.a, s.b, s.c):
+        x.fill_(np.nan)
+    residual_launch(s, "solver")()
+    got = _outputs(s)
+    for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, got):
+        np.testing.assert_array_equal(g, r, err_msg=f"{name}: {label}")
+    # the random field reaches both sides of the sonic value where the equation is
+    # nonlinear (the EO switch and the x-diagonals' supersonic branch are exercised)
+    if s.coef.linear_sign == 0.0:
+        u = np.diff(s.phi.numpy(), axis=0) / np.diff(s.grid.xi)[:, None, None]
+        assert 0.02 < (u > s.coefficients.sonic_u).mean() < 0.98
+
+
+def test_lane_march_off_keeps_the_point_kernels():
+    """lane_march=False (the benchmark's baseline, and every CUDA device) launches the point
+    kernels; lane_width picks the first width of WIDTHS dividing nz, none for a prime."""
+    case = parse_case(CASE)
+    s = FlowSolver(case, build_grid(case), device="cpu", graphs=False, lane_march=False)
+    names = [n for n, _ in s.iteration_launches]
+    assert s.lane_width == 0 and "residual" in names and "x-diagonals" in names
+    assert [lane_width(n) for n in (40, 50, 54, 62, 120, 17)] == [8, 10, 6, 2, 8, 0]
