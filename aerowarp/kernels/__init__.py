@@ -2,8 +2,9 @@
 has a NumPy reference in the tests):
 
 structs (grid struct, coefficients, time-scheme slots), fluxes (face fluxes), cut
-(wing tangency, wake jump, Kutta), farfield, residual (residual and norms), body
-(the fuselage's part), sweeps (the three ADI factors), timestep (parameters, time
+(wing tangency, wake jump, Kutta), farfield, residual (residual and norms), march (the
+residual and the x-diagonals in one pass of k-lanes, the CPU's form), body (the
+fuselage's part), sweeps (the three ADI factors), timestep (parameters, time
 levels, update, counters), loads (Cp, sectional loads, generalized forces,
 harmonics), motion (prescribed motion), tridiag (batched line solves).
 """

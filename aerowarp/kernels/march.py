@@ -38,7 +38,9 @@ def lane_width(nz: int) -> int:
 def make_residual_march(width: int):
     """The fused residual + x-diagonals kernel of ``width`` k-lanes.
 
-    Launch dim (ny, nz // width). Vector arguments are views (:func:`lane_views`)."""
+    Launch dim (ny, nz // width): consecutive threads take neighbouring lane blocks of
+    one station, whose reads share pages (j fastest instead: 4.3M points 32 -> 41 ns a
+    point, the paper grid 14.1 -> 15.2). Vector arguments are views (:func:`lane_views`)."""
     W = int(width)
     vec = wp.types.vector(length=W, dtype=f64)
 
