@@ -245,12 +245,20 @@ class AeroelasticSolver:
     def _launch_loads(self) -> None:
         self.flow.generalized_forces(self._load_shapes, self._loads, self._strips)
 
-    def _read_loads(self):
+    def _send_loads(self) -> None:
+        """Queue the copy of the loads to the host (asynchronous into pinned memory)."""
         wp.copy(self._loads_host, self._loads)
-        # a copy into pinned memory is asynchronous: wait for it before reading
-        wp.synchronize_device(self.flow.device)
+
+    def _loads_arrived(self):
+        # wait for this solver's stream only: the other members of a batch keep running
+        if wp.get_device(self.flow.device).is_cuda:
+            wp.synchronize_stream(wp.get_stream(self.flow.device))
         v = self._loads_host.numpy().copy()
         return v[:self.n], float(v[self.n]), float(v[self.n + 1])
+
+    def _read_loads(self):
+        self._send_loads()
+        return self._loads_arrived()
 
     def _stage(self, q, q_dot) -> None:
         for host, value, dst in zip(self._motion_host, (q, q_dot),
@@ -261,19 +269,33 @@ class AeroelasticSolver:
     # ------------------------------------------------------------ stepping
     def step(self):
         """One coupled time step; returns (Q, CL, CM) at the new time."""
+        if self.coupling == "strong":
+            integ = self.integrator
+            self._stage(*integ.predict())
+            return self._strong_step()
+        self.launch_step()
+        return self.finish_step()
+
+    def launch_step(self) -> None:
+        """The first half of a (predictor or lagged) step, queued on the current stream
+        without waiting: the predicted motion to the device, the flow step, the loads to
+        the host. :func:`march_together` launches every member of a batch so before
+        finishing any."""
         integ = self.integrator
         if self.coupling == "lagged":
             self._stage(integ.q, integ.qdot)
         else:
             self._stage(*integ.predict())
-        if self.coupling == "strong":
-            return self._strong_step()
         self.flow.step()
-        Q, CL, CM = self._read_loads()
+        self._send_loads()
+
+    def finish_step(self):
+        """The second half: wait for the loads, correct the structure; (Q, CL, CM)."""
+        Q, CL, CM = self._loads_arrived()
         if not np.all(np.isfinite(Q)):
             raise NonFiniteFlowError(f"the generalized forces went non-finite at tau "
                                      f"{self.flow.tau:.6g}")
-        integ.correct(self.equations.force @ Q)
+        self.integrator.correct(self.equations.force @ Q)
         return Q, CL, CM
 
     def _strong_step(self):
@@ -326,6 +348,19 @@ class AeroelasticSolver:
         history.CL[r], history.CM[r] = CL, CM
         history.rows = r + 1
 
+    def diverged(self, history: AeroelasticHistory) -> bool:
+        """True (and ``stopped`` says why) once the surface slope leaves small-perturbation
+        theory: the march stops there."""
+        slope = float(np.abs(self.integrator.q) @ self._slope_per_q)
+        if slope > MAX_SLOPE:
+            self.stopped = (f"the response diverged: at tau {self.integrator.time:.5g} "
+                            f"(step {history.rows - 1}) the surface slope reached "
+                            f"{slope:.3g} rad, beyond small-perturbation theory (limit "
+                            f"{MAX_SLOPE}); the march stopped there")
+            warnings.warn(self.stopped, stacklevel=3)
+            return True
+        return False
+
     def march(self, steps: int, history: AeroelasticHistory, progress=None, checkpoint=None,
               checkpoint_every: int = 0, stop=None) -> None:
         """Take ``steps`` coupled steps, recording each. ``checkpoint(history)`` is called
@@ -334,13 +369,7 @@ class AeroelasticSolver:
         for k in range(1, steps + 1):
             loads = self.step()
             self.record(history, loads)
-            slope = float(np.abs(self.integrator.q) @ self._slope_per_q)
-            if slope > MAX_SLOPE:
-                self.stopped = (f"the response diverged: at tau {self.integrator.time:.5g} "
-                                f"(step {history.rows - 1}) the surface slope reached "
-                                f"{slope:.3g} rad, beyond small-perturbation theory (limit "
-                                f"{MAX_SLOPE}); the march stopped there")
-                warnings.warn(self.stopped, stacklevel=2)
+            if self.diverged(history):
                 return
             if progress is not None:
                 progress(k)
@@ -348,6 +377,50 @@ class AeroelasticSolver:
                 checkpoint(history)
             if stop is not None and stop():
                 return
+
+
+def march_together(members, steps, histories, streams=None, progress=None) -> list:
+    """March a batch of independent coupled solvers in lockstep, each on its own CUDA
+    stream (``streams``, one a member; None on the CPU): every member's step is queued
+    before any is waited for, so the GPU runs the members' graphs side by side and one
+    member's host work (its loads, its structural update) overlaps the others' flow.
+    Each member computes exactly what it computes alone (tests/test_batch.py).
+    ``steps``: one count a member; a member stops early when it diverges (its
+    ``stopped`` says why) or raises (its error is returned in its slot, the others go
+    on). Returns, a member, None or the exception that stopped it."""
+    import contextlib
+    n = len(members)
+    streams = list(streams) if streams is not None else [None] * n
+    scope = [(lambda s=s: wp.ScopedStream(s)) if s is not None else contextlib.nullcontext
+             for s in streams]
+    errors = [None] * n
+    done = [0] * n
+    active = [i for i in range(n) if steps[i] > 0]
+    for m in members:
+        if m.coupling == "strong":
+            raise ValueError("march_together: strong coupling waits on the structure within "
+                             "a step; batch predictor or lagged couplings")
+    while active:
+        for i in active:
+            with scope[i]():
+                members[i].launch_step()
+        still = []
+        for i in active:
+            try:
+                with scope[i]():
+                    loads = members[i].finish_step()
+            except NonFiniteFlowError as exc:
+                errors[i] = exc
+                continue
+            members[i].record(histories[i], loads)
+            done[i] += 1
+            if members[i].diverged(histories[i]) or done[i] >= steps[i]:
+                continue
+            still.append(i)
+        active = still
+        if progress is not None:
+            progress(min(done))
+    return errors
 
 
 def speed_index_reference(case):

@@ -168,7 +168,7 @@ def cmd_flutter(args) -> int:
     t0 = time.time()
     sweep = flutter_sweep(case, args.variable, values, machs=machs, jobs=args.jobs,
                           scheduler=args.scheduler, refine=args.refine, device=str(device),
-                          out_dir=out, resume=not args.fresh)
+                          out_dir=out, resume=not args.fresh, batch=args.batch)
     write_flutter(out, case, sweep, time.time() - t0)
     for f in sweep.flutter:
         if f.value is None:
@@ -242,6 +242,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "point (default 1)")
     p.add_argument("--jobs", type=int, default=None, help="local worker processes (default: one "
                    "per core; 1: serially in this process)")
+    p.add_argument("--batch", type=int, default=None, help="responses a worker marches "
+                   "together, side by side on one GPU (default: as many as a third of the "
+                   "GPU's free memory holds, at most 32; 1 on the CPU)")
     p.add_argument("--scheduler", help="address of a running Dask scheduler (tcp://host:8786) "
                    "to send the responses to instead")
     p.add_argument("--out", help="output folder (default: OUTPUT_DIR/NAME_flutter)")

@@ -138,13 +138,22 @@ def response_point(case, variable: str, value: float, steady: dict, device="cpu"
         except RunInterrupted:        # stopped by a signal: the sweep stops, nothing is kept
             raise
         except RunError as exc:       # a response that went non-finite: a point without damping
-            return {"variable": variable, "value": float(value), "mach": pc.flow.mach,
-                    "velocity": free.velocity, "density": free.density,
-                    "dynamic_pressure": free.dynamic_pressure if math.isfinite(free.density)
-                    else None, "error": str(exc), "damping_ratio": None, "frequency": None,
-                    "frequency_rad_per_s": None, "modes": [], "poles": [], "names": [],
-                    "steps": 0, "wall_seconds": time.time() - t0, "worker_pid": os.getpid(),
-                    "warnings": sorted({str(w.message) for w in caught})}
+            return _failed_record(pc, variable, value, free, exc, caught, time.time() - t0)
+    return _response_record(pc, variable, value, free, ae, cs, history, caught,
+                            time.time() - t0)
+
+
+def _failed_record(pc, variable, value, free, error, caught, seconds) -> dict:
+    return {"variable": variable, "value": float(value), "mach": pc.flow.mach,
+            "velocity": free.velocity, "density": free.density,
+            "dynamic_pressure": free.dynamic_pressure if math.isfinite(free.density)
+            else None, "error": str(error), "damping_ratio": None, "frequency": None,
+            "frequency_rad_per_s": None, "modes": [], "poles": [], "names": [],
+            "steps": 0, "wall_seconds": seconds, "worker_pid": os.getpid(),
+            "warnings": sorted({str(w.message) for w in caught})}
+
+
+def _response_record(pc, variable, value, free, ae, cs, history, caught, seconds) -> dict:
     h = history.trimmed()
     ts = cs.equations.time_scale
     out = {"variable": variable, "value": float(value), "mach": pc.flow.mach,
@@ -153,12 +162,87 @@ def response_point(case, variable: str, value: float, steady: dict, device="cpu"
            "seconds_per_tau": ts, "dt": ae.dt, "steps": int(h.rows - 1),
            "stopped_early": ae.stopped, "names": list(cs.equations.names),
            "warnings": sorted({str(w.message) for w in caught}),
-           "wall_seconds": time.time() - t0, "worker_pid": os.getpid(),
+           "wall_seconds": seconds, "worker_pid": os.getpid(),
            "history": h.arrays()}
     gm = getattr(cs.model, "generalized_masses", None)   # modal models: the energy weights
     if gm is not None and len(gm) == len(out["names"]):
         out["generalized_masses"] = [float(m) for m in gm]
     _identify(out)
+    return out
+
+
+def response_points(cases, variable: str, values, steadies, device="cpu",
+                    together: bool | None = None) -> list:
+    """The responses of a batch (``cases[i]`` at ``variable`` = ``values[i]`` from the
+    steady arrays ``steadies[i]``: any mix of Mach numbers, pressures and modes) in one
+    process. On a CUDA device each member has its own flow solver and stream and the
+    members march in lockstep (:func:`aerowarp.aeroelastic.march_together`), their
+    graphs side by side on the GPU; elsewhere they run one after another (the CPU has
+    one thread a process: its parallelism is the sweep's worker processes). Each member
+    is computed as :func:`response_point` computes it alone (tests/test_batch.py).
+    ``wall_seconds`` of a member is the batch's wall time. ``together``: march in
+    lockstep (default: on CUDA devices only; on the CPU it changes nothing but the order
+    of the work, which the tests use to show the members do not touch each other)."""
+    import time
+    import warnings
+
+    import warp as wp
+
+    from .aeroelastic import AeroelasticHistory, free_stream, from_case, march_together
+    from .grid import build_grid
+    from .run import _fill_subiterations
+    from .solver import FlowSolver
+    cases, values, steadies = list(cases), list(values), list(steadies)
+    cuda = wp.get_device(device).is_cuda
+    if not (cuda if together is None else together) or len(cases) <= 1:
+        return [response_point(c, variable, v, s, device)
+                for c, v, s in zip(cases, values, steadies)]
+    t0 = time.time()
+    grids, members, out = {}, [], [None] * len(cases)
+    for i, (case, value, steady) in enumerate(zip(cases, values, steadies)):
+        pc = sweep_case(case, variable, value)
+        free = free_stream(pc)
+        key = repr(pc.grid), repr(pc.wing), repr(pc.body)
+        if key not in grids:
+            grids[key] = build_grid(pc)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            solver = FlowSolver(pc, grids[key], device=device)
+            n = 2 if pc.structure.source == "section" else pc.structure.n_modes
+            solver.set_motion_shapes(np.zeros((n,) + solver.shape[:2]),
+                                     np.zeros((n,) + solver.shape[:2]))
+            if np.shape(steady["q"]) != (n,):
+                steady = dict(steady, q=np.zeros(n), q_dot=np.zeros(n))
+            solver.state.load_numpy(steady)
+            solver.start_from_rest()
+            quiet = dataclasses.replace(pc, output=dataclasses.replace(pc.output,
+                                                                       checkpoint_every=0))
+            ae, cs, free = from_case(quiet, solver, free)
+        history = AeroelasticHistory.empty(ae.default_steps, ae.n)
+        ae.record(history)
+        members.append(dict(i=i, pc=pc, value=value, free=free, ae=ae, cs=cs,
+                            history=history, caught=list(caught),
+                            stream=wp.Stream(device) if cuda else None))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        errors = march_together([m["ae"] for m in members],
+                                [m["ae"].default_steps for m in members],
+                                [m["history"] for m in members],
+                                [m["stream"] for m in members])
+    wp.synchronize_device(device)
+    seconds = time.time() - t0
+    for m, err in zip(members, errors):
+        notes = m["caught"] + ([w for w in caught if m["ae"].stopped and
+                                str(w.message) == m["ae"].stopped])
+        if err is not None:
+            out[m["i"]] = _failed_record(m["pc"], variable, m["value"], m["free"],
+                                         f"{m['pc'].path}: {err}", notes, seconds)
+            continue
+        _fill_subiterations(m["ae"].flow, m["history"])
+        rec = _response_record(m["pc"], variable, m["value"], m["free"], m["ae"], m["cs"],
+                               m["history"], notes, seconds)
+        rec["batch"] = len(members)
+        out[m["i"]] = rec
     return out
 
 
@@ -454,14 +538,17 @@ def _save_point(path: Path, p: dict) -> None:
 
 def flutter_sweep(case, variable: str, values, machs=None, jobs: int | None = None,
                   scheduler: str | None = None, refine: int = 0, device: str = "cpu",
-                  out_dir=None, log=print, resume: bool = True, client=None) -> FlutterSweep:
+                  out_dir=None, log=print, resume: bool = True, client=None,
+                  batch: int | None = None) -> FlutterSweep:
     """Responses of ``case`` at each of ``values`` of ``variable`` (and each Mach number of
     ``machs``, default the case's), the flutter point of each Mach, ``refine`` secant steps
     each. ``jobs``: local worker processes (default: the cores; 1: here, serially);
     ``scheduler``: the address of a running Dask scheduler instead; ``client``: a
     dask.distributed Client to use (and leave open), e.g. one that several sweeps run from
     threads share; ``resume``: take the
-    responses already in ``out_dir`` from a sweep of the same case (module docstring)."""
+    responses already in ``out_dir`` from a sweep of the same case (module docstring);
+    ``batch``: responses a task marches together (:func:`response_points`; default on a
+    CUDA device :func:`default_batch`, 1 elsewhere)."""
     values = sorted(float(v) for v in values)
     if len(values) < 2:
         raise FlutterError("a flutter sweep needs at least two values of the sweep variable")
@@ -486,6 +573,11 @@ def flutter_sweep(case, variable: str, values, machs=None, jobs: int | None = No
     out = Path(out_dir) if out_dir else Path(case.output.directory) / f"{case.case.name}_flutter"
     out.mkdir(parents=True, exist_ok=True)
     jobs = jobs or os.cpu_count() or 1
+    if batch is None:
+        batch = default_batch(build_grid(case), device)
+    if int(batch) < 1:
+        raise FlutterError(f"batch must be 1 or more, got {batch}")
+    batch = int(batch)
     runner = _Serial() if (jobs == 1 and not scheduler and client is None) else \
         _Dask(jobs, scheduler, client)
     result = FlutterSweep(variable)
@@ -514,7 +606,10 @@ def flutter_sweep(case, variable: str, values, machs=None, jobs: int | None = No
             write_npz(out / f"steady_M{m:g}.npz", where=f"steady flow, M {m:g}", **arrays)
         tasks = [(m, v) for m in machs for v in values]
         log(f"flutter sweep: {len(tasks)} responses ({len(machs)} Mach x {len(values)} "
-            f"{variable}) on {'1 process' if isinstance(runner, _Serial) else 'dask'}")
+            f"{variable}) on {'1 process' if isinstance(runner, _Serial) else 'dask'}"
+            + (f", {batch} a task side by side on {device}" if batch > 1 else ""))
+
+        size = batch
 
         def run(batch, what):
             """The responses of ``batch``, each logged and written as it finishes; kept in
@@ -530,12 +625,15 @@ def flutter_sweep(case, variable: str, values, machs=None, jobs: int | None = No
                     _log_point(log, p, f"{what} {k}/{len(batch)} (kept from {f.name})")
                     pts[i] = p
             todo = [i for i in range(len(batch)) if pts[i] is None]
+            # chunks of `size` responses a task (one process marches a chunk together)
+            chunks = [todo[c:c + size] for c in range(0, len(todo), size)]
             done = iter(runner.as_completed(
-                response_point, [cases[batch[i][0]] for i in todo], [variable] * len(todo),
-                [batch[i][1] for i in todo], [states[batch[i][0]] for i in todo],
-                [device] * len(todo))) if todo else iter(())
-            for n, p in done:
-                i = todo[n]
+                response_points, [[cases[batch[i][0]] for i in ch] for ch in chunks],
+                [variable] * len(chunks), [[batch[i][1] for i in ch] for ch in chunks],
+                [[states[batch[i][0]] for i in ch] for ch in chunks],
+                [device] * len(chunks))) if todo else iter(())
+            done = ((chunks[n][q], p) for n, ps in done for q, p in enumerate(ps))
+            for i, p in done:
                 k += 1
                 _identify(p)
                 _save_point(files[i], p)
@@ -566,6 +664,22 @@ def flutter_sweep(case, variable: str, values, machs=None, jobs: int | None = No
                                                                 if p["mach"] == m],
                                              refined.get(m, 0)))
     return result
+
+
+BATCH_MAX = 32
+
+
+def default_batch(grid, device) -> int:
+    """Responses a task marches together: 1 off CUDA; on a GPU as many as a third of its
+    free memory holds (each member's flow solver about 24 fields of the grid), at most
+    BATCH_MAX."""
+    import warp as wp
+    dev = wp.get_device(device)
+    if not dev.is_cuda:
+        return 1
+    member = 24 * 8 * grid.size
+    free = getattr(dev, "free_memory", None) or dev.total_memory
+    return max(1, min(BATCH_MAX, int(free / 3 // member)))
 
 
 def _write_point(out, p) -> None:

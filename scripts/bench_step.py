@@ -88,6 +88,9 @@ def main():
                     "the flow step (budget 1.1x)")
     ap.add_argument("--body", action="store_true", help="only the wing-body against the same "
                     "grid without the body (the 1.3x budget of the fuselage issue)")
+    ap.add_argument("--batch", default=None, help="only coupled steps of batches of these "
+                    "sizes marched together (e.g. 1,8,32): us per case-step and per "
+                    "case-iteration")
     args = ap.parse_args()
     init_warp()
     devices = args.devices.split(",") if args.devices else available_devices()
@@ -99,6 +102,8 @@ def main():
         return body_cost(devices, args.reps)
     if args.aeroelastic:
         return aeroelastic_cost(devices, args.reps)
+    if args.batch:
+        return batch_cost(devices, [int(b) for b in args.batch.split(",")], args.reps)
     for dev in devices:
         print(f"\ndevice {dev}: {wp.get_device(dev).name}")
         # the CPU's lane march (kernels/march.py) beside its baseline, the point kernels
@@ -210,6 +215,60 @@ def aeroelastic_cost(devices, reps, subiterations: int = 12):
         print(f"  flow step (graph)       {t_flow:9.3f} ns/point")
         print(f"  coupled step            {t_ae:9.3f} ns/point   ratio {t_ae / t_flow:.3f} "
               "(budget 1.1)")
+
+
+def batch_cost(devices, sizes, reps, subiterations: int = 12, steps: int = 5):
+    """Coupled steps of B independent members marched together (aerowarp.aeroelastic.
+    march_together: on CUDA a stream a member, every member's step queued before any is
+    waited for), the paper grid full span with five plate modes, a fixed count of
+    sub-iterations; each member a different speed."""
+    import time
+    import warnings
+
+    from aerowarp.aeroelastic import (AeroelasticHistory, FarFieldTooCoarseWarning, from_case,
+                                      march_together)
+    warnings.simplefilter("ignore", FarFieldTooCoarseWarning)   # a timing, not a result
+    base = case_text(1.0).replace('span = "half"', 'span = "full"') + PLATE
+    grid = build_grid(parse_case(base.replace("[flow]", "[flow]\nvelocity = 250.0\n"
+                                              "density = 0.4"), "bench_batch.toml"))
+    n = grid.size
+    for dev in devices:
+        print(f"\ndevice {dev}: {wp.get_device(dev).name}")
+        print(f"paper grid, full span: {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = "
+              f"{n:,} points, 5 plate modes, {subiterations} sub-iterations a step, "
+              f"{steps} steps timed (best of {reps})")
+        print(f"  {'batch':>5s} {'ms a batch step':>16s} {'us a case-step':>15s} "
+              f"{'us a case-iteration':>20s} {'ns a point-iteration':>21s}")
+        first = None
+        for b in sizes:
+            members, hist = [], []
+            for m in range(b):
+                text = base.replace("[flow]", f"[flow]\nvelocity = {240.0 + m:.1f}\n"
+                                    "density = 0.4")
+                case = parse_case(text, f"bench_batch_{m}.toml")
+                flow = FlowSolver(case, grid, device=dev)
+                flow.steady(max_iterations=60, tolerance=1e-30, check_every=60)
+                ae, _, _ = from_case(case, flow)
+                flow.set_time_step(ae.dt, subiterations=subiterations)
+                members.append(ae)
+                hist.append(AeroelasticHistory.empty(steps * (reps + 2) + 2, ae.n))
+            streams = ([wp.Stream(dev) for _ in range(b)] if wp.get_device(dev).is_cuda
+                       else None)
+            march_together(members, [2] * b, hist, streams)   # warm-up: launch, capture
+            best = float("inf")
+            for _ in range(reps):
+                wp.synchronize_device(dev)
+                t0 = time.perf_counter()
+                march_together(members, [steps] * b, hist, streams)
+                wp.synchronize_device(dev)
+                best = min(best, (time.perf_counter() - t0) / steps)
+            per_case = best / b
+            first = first or per_case
+            print(f"  {b:5d} {best * 1e3:16.3f} {per_case * 1e6:15.1f} "
+                  f"{per_case / subiterations * 1e6:20.2f} "
+                  f"{per_case / subiterations / n * 1e9:21.4f}   "
+                  f"({first / per_case:.1f}x the batch of {sizes[0]} a case)")
+            del members, hist
 
 
 if __name__ == "__main__":
