@@ -45,7 +45,7 @@ from .kernels import timestep as KT
 from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
                               TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M, TS_REGULAR,
                               TS_RELAX, TS_SIZE, TSPCoef)
-from .kernels.tridiag import (line_view, plan_lines, stored_diagonals, stored_source,
+from .kernels.tridiag import (PCRSolve, line_view, plan_lines, stored_diagonals, stored_source,
                               transpose_first_to_last, transpose_last_to_first)
 from .metrics import device_grid, grid_metrics
 from .tangency import rigid_shapes, static_tangency
@@ -224,7 +224,8 @@ class FlowSolver:
     and replay it (default: on). ``lane_march``: compute the residual and L_xi's
     diagonals in one pass of k-lanes marching in x (:mod:`.kernels.march`; the same
     numbers to the bit, about three times faster on one CPU thread; default: on the CPU
-    where nz has a lane width).
+    where nz has a lane width). ``pcr_axes``: the sweeps ('x', 'y', 'z') solved by
+    parallel cyclic reduction (default :attr:`PCR_AXES`).
     """
 
     # Steady march defaults. They set how fast the iteration converges, not what it
@@ -238,6 +239,9 @@ class FlowSolver:
     # x-sweep spreads it along the chord (x first made the lagged Kutta condition
     # run away at large theta, see docs/flow-solver.md).
     SWEEP_ORDER = (2, 1, 0)
+    # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
+    # thread walking each line; '' (Thomas everywhere) until measured on a GPU
+    PCR_AXES = ""
     STEADY_THETA = (1e-4, 10.0)  # dual-time sub-iterations; a fixed steady sequence
     STEADY_COUNT = 6
     STEADY_ALPHA_H = 0.5  # alpha_p times the finest x spacing (dimensionless)
@@ -268,7 +272,8 @@ class FlowSolver:
     MARCH_CHECK_EVERY = 10   # iterations between its decisions: two whole sequences
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
-                 graphs: bool | None = None, lane_march: bool | None = None):
+                 graphs: bool | None = None, lane_march: bool | None = None,
+                 pcr_axes: str | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -280,6 +285,9 @@ class FlowSolver:
         self.shape = (nx, ny, nz)
         dev = self.device
         self.use_graphs = True if graphs is None else bool(graphs)
+        self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
+        if set(self.pcr_axes) - set("xyz"):
+            raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
         width = KM.lane_width(nz)
         if lane_march and (width == 0 or wp.get_device(dev).is_cuda):
             raise ValueError(f"lane_march needs the CPU and nz divisible by one of "
@@ -394,6 +402,13 @@ class FlowSolver:
         ]
         if self.lane_width:
             out[-1] = ("residual + x-diagonals", self._lane_march_launch())
+        elif wp.get_device(dev).is_cuda:   # one launch, one read of phi's neighbourhood
+            out[-1] = ("residual + x-diagonals", lambda: wp.launch(
+                KR.residual_x_diagonals_kernel, dim=sh, inputs=[
+                    s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, co, self.scheme, self.w_up,
+                    self.w_lo, s.gam, self.theta, self.alpha, self.alpha_sup, self.rhs,
+                    self.res, self.a, self.b, self.c], device=dev))
+        fused = out[-1][0] == "residual + x-diagonals"
         if self.body_condition is not None:
             box = self.body_condition.box_shape
             out.append(("body residual", lambda: wp.launch(KB.body_residual_kernel, dim=box, inputs=[
@@ -402,7 +417,8 @@ class FlowSolver:
         for axis in self.SWEEP_ORDER:
             if sh[axis] == 1:
                 continue
-            if axis == 2 and self.z_transposed:
+            pcr = "xyz"[axis] in self.pcr_axes
+            if axis == 2 and self.z_transposed and not pcr:  # PCR reads z-lines coalesced
                 plan = plan_lines((nz, nx, ny), 0, wp.float64, dev)
                 d, sc = (plan.view(line_view(q, 0)) for q in (self.rhs_t, self.scratch_t))
                 source = KS.z_sweep_source_transposed
@@ -414,12 +430,13 @@ class FlowSolver:
                     transpose_first_to_last(self.rhs_t, self.rhs)
                 out.append(("z-lines (T)", z_route))
                 continue
-            plan = plan_lines(sh, axis, wp.float64, dev)
+            plan = (PCRSolve(line_view(self.rhs, axis).shape, wp.float64, dev) if pcr
+                    else plan_lines(sh, axis, wp.float64, dev))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs, self.scratch))
             if axis == 0:
                 v = [plan.view(line_view(q, axis)) for q in (self.a, self.b, self.c)]
                 source, src = stored_source, stored_diagonals(*v, plan.lane_type)
-                if not self.lane_width:   # else made with the residual
+                if not fused:   # else made with the residual
                     out.append(("x-diagonals", lambda: wp.launch(
                         KS.x_diagonals_kernel, dim=sh, inputs=[
                             s.phi, g, co, self.theta, self.alpha, self.alpha_sup, self.a,
@@ -427,7 +444,8 @@ class FlowSolver:
             else:
                 source = KS.y_sweep_source if axis == 1 else KS.z_sweep_source
                 src = self._sweep_struct(source, plan)
-            out.append((f"{'xyz'[axis]}-lines", lambda plan=plan, src=src, d=d, sc=sc,
+            out.append((f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else ""),
+                        lambda plan=plan, src=src, d=d, sc=sc,
                         source=source: plan.launch(src, d, d, sc, source=source)))
         out += [
             ("update", self._update_launch()),

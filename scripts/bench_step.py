@@ -107,16 +107,19 @@ def main():
     for dev in devices:
         print(f"\ndevice {dev}: {wp.get_device(dev).name}")
         # the CPU's lane march (kernels/march.py) beside its baseline, the point kernels
-        forms = ([("point kernels", False), ("lane march", True)]
-                 if not wp.get_device(dev).is_cuda else [("point kernels", None)])
+        # and on a GPU the Thomas lines (a thread a line) beside parallel cyclic reduction
+        forms = ([("point kernels", dict(lane_march=False)), ("lane march", dict(lane_march=True))]
+                 if not wp.get_device(dev).is_cuda else
+                 [("thomas lines", dict(pcr_axes="")), ("pcr x", dict(pcr_axes="x")),
+                  ("pcr xyz", dict(pcr_axes="xyz"))])
         for gname, refine, stretch in grids:
             case = parse_case(case_text(refine, stretch), "bench.toml")
             grid = build_grid(case)
             n = grid.size
             print(f"{gname}: grid {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = {n:,} points")
             replay = {}
-            for form, lane in forms:
-                s = FlowSolver(case, grid, device=dev, lane_march=lane)
+            for form, kw in forms:
+                s = FlowSolver(case, grid, device=dev, **kw)
                 s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
                 rows = [(name, best_time(fn, args.reps, dev) / n * 1e9) for name, fn in kernels_of(s)]
                 total = sum(t for _, t in rows)
@@ -136,10 +139,10 @@ def main():
                 print(f"  {'graph replay':22s} {graph:9.3f}   ({graph * n * 1e-3:.1f} us per "
                       f"iteration, {graph / copy:.0f} field copies)")
                 print(f"  {'copy baseline':22s} {copy:9.3f}   (one field, wp.copy)")
-            if len(replay) == 2:
-                a, b = replay["point kernels"], replay["lane march"]
-                print(f" graph replay: point kernels {a:.3f}, lane march {b:.3f} ns/point: "
-                      f"{a / b:.2f} times faster")
+            base = next(iter(replay))
+            for form, t in list(replay.items())[1:]:
+                print(f" graph replay: {base} {replay[base]:.3f}, {form} {t:.3f} ns/point: "
+                      f"{replay[base] / t:.2f} times faster")
 
 
 def body_cost(devices, reps):

@@ -84,6 +84,28 @@ def test_lane_march_equals_point_kernels(name, unsteady):
         assert 0.02 < (u > s.coefficients.sonic_u).mean() < 0.98
 
 
+def test_fused_point_kernel_equals_the_two(device):
+    """residual_x_diagonals_kernel (the GPU's one launch) against residual_kernel and
+    x_diagonals_kernel, bit for bit, with the time terms on."""
+    import warp as wp
+
+    from aerowarp.kernels import residual as KR
+    s = FlowSolver(parse_case(BODY_CASE), build_grid(parse_case(BODY_CASE)), device=device,
+                   graphs=False)
+    _fill(s, np.random.default_rng(5), True)
+    residual_launch(s, "point")()
+    x_diagonals_launch(s, "point")()
+    ref = _outputs(s)
+    for x in (s.rhs, s.res, s.a, s.b, s.c):
+        x.fill_(np.nan)
+    st = s.state
+    wp.launch(KR.residual_x_diagonals_kernel, dim=s.shape, inputs=[
+        st.phi, st.phi_n, st.phi_n1, st.phi_n2, s.tsp_grid, s.coef, s.scheme, s.w_up, s.w_lo,
+        st.gam, s.theta, s.alpha, s.alpha_sup, s.rhs, s.res, s.a, s.b, s.c], device=device)
+    for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, _outputs(s)):
+        np.testing.assert_array_equal(g, r, err_msg=label)
+
+
 def test_lane_march_off_keeps_the_point_kernels():
     """lane_march=False (the benchmark's baseline, and every CUDA device) launches the point
     kernels; lane_width picks the first width of WIDTHS dividing nz, none for a prime."""

@@ -65,6 +65,21 @@ def test_lines_match_dense_solve(device, dtype, axis, shape, lanes):
     assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
 
 
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("shape", [(9, 7, 6), (1, 2, 3), (82, 3, 2), (5, 33, 4)])
+def test_parallel_cyclic_reduction_matches_dense_solve(device, dtype, axis, shape):
+    """PCR (a thread an unknown, ceil(log2 n) levels): lines of 1 to 82 unknowns, powers
+    of two and not, in place."""
+    a, b, c, d = random_systems(shape, seed=20 + axis)
+    ref = dense_solution(a, b, c, d, axis)
+    wd = WARP_DTYPE[dtype]
+    arrays = [wp.array(q.astype(dtype), dtype=wd, device=device) for q in (a, b, c, d)]
+    solve_lines(*arrays, arrays[3], None, axis, method="pcr")
+    err = np.max(np.abs(arrays[3].numpy() - ref)) / np.max(np.abs(ref))
+    assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
+
+
 @pytest.mark.parametrize("axis", [0, 1, 2])
 @pytest.mark.parametrize("shape", [(6, 5, 7), (6, 5, 16)])  # scalar lanes; CPU vectors
 def test_in_place_solution(device, axis, shape):

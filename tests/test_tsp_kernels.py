@@ -277,11 +277,15 @@ def test_residual_matches_numpy_reference(solver, device, form):
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
 
 
+@pytest.mark.parametrize("pcr", [False, True], ids=["thomas", "pcr"])
 @pytest.mark.parametrize("axis", [1, 2])
-def test_y_and_z_sweeps_match_dense_solves(solver, device, axis):
+def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, pcr):
     """The on-the-fly y/z sweep diagonals (metrics, theta_j, the wing cut) against
-    dense NumPy solves of the matrices written out from the documented formulas."""
+    dense NumPy solves of the matrices written out from the documented formulas; the
+    lines solved by Thomas (a thread a line) and by parallel cyclic reduction."""
     s = solver
+    if pcr:
+        s = FlowSolver(s.case, s.grid, device=device, pcr_axes="xyz")
     g = s.grid
     nx, ny, nz = s.shape
     theta = 0.05 + 0.1 * np.arange(ny) / ny
@@ -294,6 +298,8 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis):
     s.rhs.assign(d)
     # the sweep as FlowSolver.iterate launches it (on CUDA: the transposed z route)
     name = "y-lines" if axis == 1 else ("z-lines (T)" if s.z_transposed else "z-lines")
+    if pcr:
+        name = f"{'yz'[axis - 1]}-lines (PCR)"
     dict(s.iteration_launches)[name]()
     got = s.rhs.numpy()
     coords = g.y if axis == 1 else g.z
@@ -388,3 +394,19 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
     assert np.all(b[[0, -1]] == 1) and np.all(a[[0, -1]] == 0) and np.all(c[[0, -1]] == 0)
     # the backward (supersonic) part is present somewhere in this field
     assert np.any(mu != 0)
+
+
+def test_pcr_iterations_match_thomas(device):
+    """Forty iterations of the factored scheme with every sweep by parallel cyclic
+    reduction against the same with Thomas lines: the same linear systems, so the same
+    potential up to round-off (transonic CASE: the EO switch live)."""
+    case = parse_case(CASE)
+    grid = build_grid(case)
+    out = []
+    for axes in ("", "xyz"):
+        s = FlowSolver(case, grid, device=device, pcr_axes=axes)
+        s.steady(40, 1e-30, parameters=s.adi_parameters())
+        out.append(s.phi.numpy().copy())
+    scale = np.abs(out[0]).max()
+    assert scale > 1e-3
+    np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-11 * scale)

@@ -11,6 +11,7 @@ from .cut import z_flux_above, z_flux_below
 from .farfield import outer_flux_term
 from .fluxes import x_face_central_flux, x_face_upwind_flux, y_face_flux
 from .structs import TS_A0, TS_A1, TS_A2, TS_B0, TS_B1, TS_B2, TS_B3, TSPCoef, TSPGrid, f64
+from .sweeps import x_diagonal_row
 
 wp.set_module_options({"enable_backward": False})
 
@@ -29,22 +30,18 @@ def spatial_operator(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
     return dx + dy + g.chord[j] * dz
 
 
-@wp.kernel
-def residual_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
-                    phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
-                    g: TSPGrid, co: TSPCoef, ts: wp.array(dtype=f64), w_up: wp.array2d(dtype=f64),
-                    w_lo: wp.array2d(dtype=f64), gam: wp.array2d(dtype=f64),
-                    theta: wp.array(dtype=f64), rhs: wp.array3d(dtype=f64),
-                    res: wp.array3d(dtype=f64)):
-    """rhs = -theta_j R (the sweeps' right side) and res = R (unscaled, for norms)."""
-    i, j, k = wp.tid()
+@wp.func
+def residual_at(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
+                g: TSPGrid, co: TSPCoef, ts: wp.array(dtype=f64), w_up: wp.array2d(dtype=f64),
+                w_lo: wp.array2d(dtype=f64), gam: wp.array2d(dtype=f64),
+                i: int, j: int, k: int):
+    """R at a point (0 on the upstream and downstream planes)."""
     nx = phi.shape[0]
     # i = 0: phi = 0. i = nx-1: phi_t + phi_x = 0 is imposed after each iteration
     # (farfield.downstream_kernel).
     if i == 0 or i == nx - 1:
-        rhs[i, j, k] = f64(0.0)
-        res[i, j, k] = f64(0.0)
-        return
+        return f64(0.0)
     c = g.chord[j]
     r = -spatial_operator(phi, g, co, w_up, w_lo, gam, i, j, k)
     a0 = ts[TS_A0]
@@ -60,8 +57,47 @@ def residual_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
         r = c * co.mach2 * ptt + f64(2.0) * co.mach2 * pxt + r
     if k == 0 or k == phi.shape[2] - 1:  # the upper and lower boundary faces
         r = r - c * outer_flux_term(phi, phi_n, phi_n1, g, co, ts, i, j, k) * g.inv_wz[k]
+    return r
+
+
+@wp.kernel
+def residual_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                    phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
+                    g: TSPGrid, co: TSPCoef, ts: wp.array(dtype=f64), w_up: wp.array2d(dtype=f64),
+                    w_lo: wp.array2d(dtype=f64), gam: wp.array2d(dtype=f64),
+                    theta: wp.array(dtype=f64), rhs: wp.array3d(dtype=f64),
+                    res: wp.array3d(dtype=f64)):
+    """rhs = -theta_j R (the sweeps' right side) and res = R (unscaled, for norms)."""
+    i, j, k = wp.tid()
+    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
     res[i, j, k] = r
     rhs[i, j, k] = -theta[j] * r
+    if i == 0 or i == phi.shape[0] - 1:
+        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0
+
+
+@wp.kernel
+def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                                phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
+                                g: TSPGrid, co: TSPCoef, ts: wp.array(dtype=f64),
+                                w_up: wp.array2d(dtype=f64), w_lo: wp.array2d(dtype=f64),
+                                gam: wp.array2d(dtype=f64), theta: wp.array(dtype=f64),
+                                alpha: wp.array(dtype=f64), alpha_sup: wp.array(dtype=f64),
+                                rhs: wp.array3d(dtype=f64), res: wp.array3d(dtype=f64),
+                                a: wp.array3d(dtype=f64), b: wp.array3d(dtype=f64),
+                                c: wp.array3d(dtype=f64)):
+    """residual_kernel and sweeps.x_diagonals_kernel in one launch (a GPU: one launch and
+    one read of the neighbourhood instead of two)."""
+    i, j, k = wp.tid()
+    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
+    res[i, j, k] = r
+    rhs[i, j, k] = -theta[j] * r
+    if i == 0 or i == phi.shape[0] - 1:
+        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0
+    v = x_diagonal_row(phi, g, co, theta, alpha, alpha_sup, i, j, k)
+    a[i, j, k] = v[0]
+    b[i, j, k] = v[1]
+    c[i, j, k] = v[2]
 
 
 @wp.kernel

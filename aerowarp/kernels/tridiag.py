@@ -56,6 +56,7 @@ __all__ = [
     "make_line_solver",
     "make_vector_line_solver",
     "LinePlan",
+    "PCRSolve",
     "plan_lines",
     "solve_lines",
     "transpose_last_to_first",
@@ -319,6 +320,94 @@ def scalar_launch_dim(view_shape, lanes: int, along: str) -> int:
     return n_outer * -(-n_inner // lanes)
 
 
+# ---------------------------------------------------------------- parallel cyclic reduction
+@functools.cache
+def make_pcr_level(dtype, source=stored_source):
+    """One level of parallel cyclic reduction, a thread an unknown (GPU).
+
+    Row m at stride s: with k1 = a_m / b_{m-s} and k2 = c_m / b_{m+s} (0 past the ends),
+    a' = -a_{m-s} k1, b' = b_m - c_{m-s} k1 - a_{m+s} k2, c' = -c_{m+s} k2,
+    d' = d_m - d_{m-s} k1 - d_{m+s} k2: the row then couples unknowns 2s away. After
+    ceil(log2 n) levels every row stands alone and x = d / b, which the last level
+    writes (``final``). The first level reads its diagonals from ``source`` (stored or
+    formed on the fly) and ``d``; the others read the previous level's arrays (passed as
+    ``src`` of :func:`stored_source`). Stable for diagonally dominant rows (the sweeps'
+    are: b = 1 + |a| + |c| or more). Launch dim: the line view's shape.
+    """
+    Struct, abc = source(dtype)
+    zero = dtype(0.0)
+
+    def pcr_level(src: Struct, d: wp.array3d(dtype=dtype), stride: int, final: int,
+                  a1: wp.array3d(dtype=dtype), b1: wp.array3d(dtype=dtype),
+                  c1: wp.array3d(dtype=dtype), d1: wp.array3d(dtype=dtype),
+                  x: wp.array3d(dtype=dtype)):
+        o, m, r = wp.tid()
+        n = d.shape[1]
+        a, b, c = abc(src, o, m, r)
+        dd = d[o, m, r]
+        an = zero
+        cn = zero
+        if m - stride >= 0:
+            al, bl, cl = abc(src, o, m - stride, r)
+            k1 = a / bl
+            an = -al * k1
+            b = b - cl * k1
+            dd = dd - d[o, m - stride, r] * k1
+        if m + stride < n:
+            ar, br, cr = abc(src, o, m + stride, r)
+            k2 = c / br
+            cn = -cr * k2
+            b = b - ar * k2
+            dd = dd - d[o, m + stride, r] * k2
+        if final != 0:
+            x[o, m, r] = dd / b
+        else:
+            a1[o, m, r] = an
+            b1[o, m, r] = b
+            c1[o, m, r] = cn
+            d1[o, m, r] = dd
+
+    name = f"pcr_level_{abc.key}_{dtype.__name__}"
+    return wp.kernel(pcr_level, name=name, module="unique", module_options=_MODULE_OPTIONS)
+
+
+class PCRSolve:
+    """Parallel cyclic reduction of every line of a line view (a thread an unknown:
+    ceil(log2 n) launches instead of one thread walking each line's 2n-step chain).
+    Allocates its two sets of level arrays once; :meth:`launch` takes the same arguments
+    as :meth:`LinePlan.launch` (``scratch`` unused)."""
+
+    kind = "pcr"
+
+    def __init__(self, view_shape, dtype, device):
+        self.view_shape = tuple(view_shape)
+        self.dtype, self.device = dtype, wp.get_device(device)
+        self.width, self.block, self.lane_type = 1, None, dtype
+        n = self.view_shape[1]
+        # two levels at least: the last writes x, which may be d, so it must not read d
+        self.levels = max(2, int(np.ceil(np.log2(max(n, 2)))))
+        self.buffers = [[wp.empty(self.view_shape, dtype=dtype, device=self.device)
+                         for _ in range(4)] for _ in range(2)]
+        self._stored = [stored_diagonals(*bufs[:3], dtype) for bufs in self.buffers]
+
+    def view(self, line_view_array):
+        return line_view_array
+
+    def launch(self, src, d, x, scratch=None, source=stored_source) -> None:
+        first = make_pcr_level(self.dtype, source)
+        rest = make_pcr_level(self.dtype, stored_source)
+        kernel, s_in, d_in = first, src, d
+        for level in range(self.levels):
+            final = int(level == self.levels - 1)
+            out = self.buffers[level % len(self.buffers)]
+            wp.launch(kernel, dim=self.view_shape, inputs=[
+                s_in, d_in, 1 << level, final, *out, x], device=self.device)
+            kernel, s_in, d_in = rest, self._stored[level % len(self.buffers)], out[3]
+
+    def describe(self) -> str:
+        return f"parallel cyclic reduction, {self.levels} levels, a thread an unknown"
+
+
 # ---------------------------------------------------------------- plans
 class LinePlan:
     """How the lines of a line view are solved on a device (chosen once, reused).
@@ -400,7 +489,8 @@ def _transposed_buffers(shape, dtype, device):
     return _TRANSPOSED_BUFFERS[key]
 
 
-def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None):
+def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None,
+                method: str = "thomas"):
     """Solve every line along ``axis`` of the 3-D fields (stored diagonals).
 
     ``x`` may be ``d``. All arrays share shape, dtype and device. ``lanes``
@@ -415,6 +505,11 @@ def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None):
             transpose_last_to_first(src, dst)
         solve_lines(ta, tb, tc, td, tx, ts, 0)
         transpose_first_to_last(tx, x)
+        return
+    if method == "pcr":
+        views = [line_view(q, axis) for q in (a, b, c, d, x)]
+        pcr = PCRSolve(views[3].shape, d.dtype, d.device)
+        pcr.launch(stored_diagonals(*views[:3], d.dtype), views[3], views[4])
         return
     plan = plan_lines(d.shape, axis, d.dtype, d.device, lanes)
     v = [plan.view(line_view(q, axis)) for q in (a, b, c, d, x, scratch)]
