@@ -225,7 +225,8 @@ class FlowSolver:
     diagonals in one pass of k-lanes marching in x (:mod:`.kernels.march`; the same
     numbers to the bit, about three times faster on one CPU thread; default: on the CPU
     where nz has a lane width). ``pcr_axes``: the sweeps ('x', 'y', 'z') solved by
-    parallel cyclic reduction (default :attr:`PCR_AXES`).
+    parallel cyclic reduction (default :attr:`PCR_AXES`). ``line_precision``: 'float64'
+    or 'float32' for the line solves (default :attr:`LINE_PRECISION`).
     """
 
     # Steady march defaults. They set how fast the iteration converges, not what it
@@ -242,6 +243,10 @@ class FlowSolver:
     # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
     # thread walking each line; '' (Thomas everywhere) until measured on a GPU
     PCR_AXES = ""
+    # the line solves' precision (the residual is always float64): 'float32' converges to
+    # the same steady flow (the paper's RAE wing-body: CL equal to 8 digits in the same
+    # 810 iterations) but costs more on the CPU (the conversions); docs/flow-solver.md
+    LINE_PRECISION = "float64"
     STEADY_THETA = (1e-4, 10.0)  # dual-time sub-iterations; a fixed steady sequence
     STEADY_COUNT = 6
     STEADY_ALPHA_H = 0.5  # alpha_p times the finest x spacing (dimensionless)
@@ -273,7 +278,7 @@ class FlowSolver:
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
                  graphs: bool | None = None, lane_march: bool | None = None,
-                 pcr_axes: str | None = None):
+                 pcr_axes: str | None = None, line_precision: str | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -325,6 +330,18 @@ class FlowSolver:
         self.scheme = zeros(TS_SIZE)  # the time step's weights (configuration)
         self.rhs, self.res = zeros(self.shape), zeros(self.shape)
         self.a, self.b, self.c, self.scratch = (zeros(self.shape) for _ in range(4))
+        line_precision = self.LINE_PRECISION if line_precision is None else line_precision
+        if line_precision not in ("float64", "float32"):
+            raise ValueError(f"line_precision must be 'float64' or 'float32', got "
+                             f"{line_precision!r}")
+        self.line_precision = line_precision
+        self.line_dtype = wp.float64 if line_precision == "float64" else wp.float32
+        if line_precision == "float32":   # the sweeps' arrays; the residual stays float64
+            self.rhs_l, self.scratch_l, self.a_l, self.b_l, self.c_l = (
+                zeros(self.shape, wp.float32) for _ in range(5))
+        else:
+            self.rhs_l, self.scratch_l = self.rhs, self.scratch
+            self.a_l, self.b_l, self.c_l = self.a, self.b, self.c
         self.cp_up, self.cp_lo = zeros((nx, ny)), zeros((nx, ny))
         self.i_te = arr(self.metrics.i_te, wp.int32)
         self.theta, self.alpha, self.alpha_sup = zeros(ny), zeros(ny), zeros(ny)
@@ -342,7 +359,8 @@ class FlowSolver:
         self.z_transposed = bool(z_transposed)
         self.rhs_t = self.scratch_t = None
         if self.z_transposed:
-            self.rhs_t, self.scratch_t = zeros((nz, nx, ny)), zeros((nz, nx, ny))
+            self.rhs_t, self.scratch_t = (zeros((nz, nx, ny), self.line_dtype)
+                                          for _ in range(2))
         self.iteration_launches = self._build_iteration()
 
         self.time_step: TimeStep | None = None
@@ -409,32 +427,34 @@ class FlowSolver:
                     self.w_lo, s.gam, self.theta, self.alpha, self.alpha_sup, self.rhs,
                     self.res, self.a, self.b, self.c], device=dev))
         fused = out[-1][0] == "residual + x-diagonals"
+        lt = self.line_dtype
         if self.body_condition is not None:
             box = self.body_condition.box_shape
             out.append(("body residual", lambda: wp.launch(KB.body_residual_kernel, dim=box, inputs=[
                 s.phi, g, co, self.w_up, self.w_lo, s.gam, self.theta, self.rhs, self.res],
                 device=dev)))
+        sweeps = []
         for axis in self.SWEEP_ORDER:
             if sh[axis] == 1:
                 continue
             pcr = "xyz"[axis] in self.pcr_axes
             if axis == 2 and self.z_transposed and not pcr:  # PCR reads z-lines coalesced
-                plan = plan_lines((nz, nx, ny), 0, wp.float64, dev)
+                plan = plan_lines((nz, nx, ny), 0, lt, dev)
                 d, sc = (plan.view(line_view(q, 0)) for q in (self.rhs_t, self.scratch_t))
                 source = KS.z_sweep_source_transposed
                 src = self._sweep_struct(source, plan)
 
                 def z_route(plan=plan, src=src, d=d, sc=sc, source=source):
-                    transpose_last_to_first(self.rhs, self.rhs_t)
+                    transpose_last_to_first(self.rhs_l, self.rhs_t)
                     plan.launch(src, d, d, sc, source=source)
-                    transpose_first_to_last(self.rhs_t, self.rhs)
-                out.append(("z-lines (T)", z_route))
+                    transpose_first_to_last(self.rhs_t, self.rhs_l)
+                sweeps.append(("z-lines (T)", z_route))
                 continue
-            plan = (PCRSolve(line_view(self.rhs, axis).shape, wp.float64, dev) if pcr
-                    else plan_lines(sh, axis, wp.float64, dev))
-            d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs, self.scratch))
+            plan = (PCRSolve(line_view(self.rhs_l, axis).shape, lt, dev) if pcr
+                    else plan_lines(sh, axis, lt, dev))
+            d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
             if axis == 0:
-                v = [plan.view(line_view(q, axis)) for q in (self.a, self.b, self.c)]
+                v = [plan.view(line_view(q, axis)) for q in (self.a_l, self.b_l, self.c_l)]
                 source, src = stored_source, stored_diagonals(*v, plan.lane_type)
                 if not fused:   # else made with the residual
                     out.append(("x-diagonals", lambda: wp.launch(
@@ -444,9 +464,14 @@ class FlowSolver:
             else:
                 source = KS.y_sweep_source if axis == 1 else KS.z_sweep_source
                 src = self._sweep_struct(source, plan)
-            out.append((f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else ""),
-                        lambda plan=plan, src=src, d=d, sc=sc,
-                        source=source: plan.launch(src, d, d, sc, source=source)))
+            sweeps.append((f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else ""),
+                           lambda plan=plan, src=src, d=d, sc=sc,
+                           source=source: plan.launch(src, d, d, sc, source=source)))
+        if lt == wp.float32:
+            out.append(("to float32", lambda: wp.launch(KT.to_float32_kernel, dim=sh, inputs=[
+                self.rhs, self.a, self.b, self.c, self.rhs_l, self.a_l, self.b_l, self.c_l],
+                device=dev)))
+        out += sweeps
         out += [
             ("update", self._update_launch()),
             ("downstream", lambda: wp.launch(KF.downstream_kernel, dim=(ny, nz), inputs=[
@@ -459,6 +484,9 @@ class FlowSolver:
 
     def _update_launch(self):
         s, dev = self.state, self.device
+        if self.line_dtype == wp.float32:
+            return lambda: wp.launch(KT.update_from_float32_kernel, dim=self.shape, inputs=[
+                s.phi, self.rhs_l, self.rhs, s.counters], device=dev)
         if not self.lane_width:
             return lambda: wp.launch(KT.update_kernel, dim=self.shape, inputs=[
                 s.phi, self.rhs, s.counters], device=dev)

@@ -111,7 +111,9 @@ def main():
         forms = ([("point kernels", dict(lane_march=False)), ("lane march", dict(lane_march=True))]
                  if not wp.get_device(dev).is_cuda else
                  [("thomas lines", dict(pcr_axes="")), ("pcr x", dict(pcr_axes="x")),
-                  ("pcr xyz", dict(pcr_axes="xyz"))])
+                  ("pcr xyz", dict(pcr_axes="xyz")),
+                  ("float32 lines", dict(pcr_axes="", line_precision="float32")),
+                  ("pcr xyz float32", dict(pcr_axes="xyz", line_precision="float32"))])
         for gname, refine, stretch in grids:
             case = parse_case(case_text(refine, stretch), "bench.toml")
             grid = build_grid(case)

@@ -410,3 +410,20 @@ def test_pcr_iterations_match_thomas(device):
     scale = np.abs(out[0]).max()
     assert scale > 1e-3
     np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-11 * scale)
+
+
+def test_float32_line_solves_converge_to_the_float64_flow(device):
+    """line_precision 'float32' rounds only the corrections (the residual is float64), so
+    the converged steady flow is the float64 one: phi to the convergence tolerance, not
+    to float32's 1e-7 (transonic CASE, both marched to max |R| < 1e-10)."""
+    case = parse_case(CASE)
+    grid = build_grid(case)
+    out = []
+    for prec in ("float64", "float32"):
+        s = FlowSolver(case, grid, device=device, line_precision=prec)
+        r = s.steady(4000, 1e-10)
+        assert r.converged, (prec, r.residual[-1])
+        out.append(s.phi.numpy().copy())
+    scale = np.abs(out[0]).max()
+    np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-9 * scale)
+    assert np.abs(out[1] - out[0]).max() > 0.0   # the float32 path did run

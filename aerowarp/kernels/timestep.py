@@ -71,6 +71,33 @@ def make_update_lanes(width: int):
 
 
 @wp.kernel
+def to_float32_kernel(rhs: wp.array3d(dtype=f64), a: wp.array3d(dtype=f64),
+                      b: wp.array3d(dtype=f64), c: wp.array3d(dtype=f64),
+                      rhs32: wp.array3d(dtype=wp.float32), a32: wp.array3d(dtype=wp.float32),
+                      b32: wp.array3d(dtype=wp.float32), c32: wp.array3d(dtype=wp.float32)):
+    """The sweeps' right side and L_xi's diagonals rounded to float32 (line_precision
+    'float32': the residual stays float64, the line solves run in float32)."""
+    i, j, k = wp.tid()
+    rhs32[i, j, k] = wp.float32(rhs[i, j, k])
+    a32[i, j, k] = wp.float32(a[i, j, k])
+    b32[i, j, k] = wp.float32(b[i, j, k])
+    c32[i, j, k] = wp.float32(c[i, j, k])
+
+
+@wp.kernel
+def update_from_float32_kernel(phi: wp.array3d(dtype=f64), dphi32: wp.array3d(dtype=wp.float32),
+                               dphi: wp.array3d(dtype=f64), counters: wp.array(dtype=wp.int32)):
+    """update_kernel from a float32 correction (kept in dphi as float64 for the norms)."""
+    i, j, k = wp.tid()
+    d = f64(dphi32[i, j, k])
+    dphi[i, j, k] = d
+    phi[i, j, k] = phi[i, j, k] + d
+    if i == 0 and j == 0 and k == 0:
+        counters[CT_ITER] = counters[CT_ITER] + 1
+        counters[CT_SUB] = counters[CT_SUB] + 1
+
+
+@wp.kernel
 def begin_step_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
                       phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
                       gam: wp.array2d(dtype=f64), gam_n: wp.array2d(dtype=f64),
