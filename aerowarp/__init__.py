@@ -5,7 +5,7 @@ and a flutter sweep (``flutter_sweep``). Warp is imported only
 by the flow side (``aerowarp.device``, ``aerowarp.solver``, ``aerowarp.kernels``), so
 ``aerowarp.structure`` and the case reader work without it.
 """
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .grid import Grid, GridError, build_grid  # noqa: E402

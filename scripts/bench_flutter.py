@@ -6,8 +6,9 @@ coupled response (1221 steps, automatic sub-iterations) at each speed index of t
 bracket and ``--refine`` secant refinements, the flutter speed index interpolated at
 zero damping of the flutter branch (aerowarp.flutter.flutter_sweep).
 
-    python scripts/bench_flutter.py [--workers 1,2] [--device cpu] [--values 0.245:0.367:5]
-                                    [--refine 2] [--case cases/agard445_6/mach_0954.toml]
+    python scripts/bench_flutter.py [--workers 1,2] [--device cpu] [--batch 1]
+                                    [--values 0.245:0.367:5] [--refine 2]
+                                    [--case cases/agard445_6/mach_0954.toml]
 
 Prints, for each worker count (local Dask processes; 1: serially in this process), the
 wall time of the whole search, the number of responses, the time of one response and
@@ -42,6 +43,9 @@ def main(argv=None):
     ap.add_argument("--refine", type=int, default=2)
     ap.add_argument("--workers", default="1,2")
     ap.add_argument("--device", default="cpu")
+    ap.add_argument("--batch", default="1", help="responses a worker marches together "
+                    "(on a GPU side by side on streams), e.g. 1,8: every worker count with "
+                    "every batch size")
     args = ap.parse_args(argv)
 
     import os
@@ -60,28 +64,32 @@ def main(argv=None):
           f"device {args.device} ({dev.name}), {os.cpu_count()}-core host")
     rows = []
     for jobs in (int(w) for w in args.workers.split(",")):
-        with tempfile.TemporaryDirectory() as out:
-            t0 = time.perf_counter()
-            r = flutter_sweep(case, args.variable, values, jobs=jobs, refine=args.refine,
-                              device=args.device, out_dir=out, resume=False,
-                              log=lambda *a: None)
-            wall = time.perf_counter() - t0
-        fp = r.flutter[0]
-        each = [p.get("wall_seconds", float("nan")) for p in r.points]
-        rows.append((jobs, wall, len(r.points), float(np.median(each)), fp.value, fp.frequency))
-        print(f"  {jobs} worker(s): {wall:7.1f} s, {len(r.points)} responses "
-              f"(median {np.median(each):.1f} s each), {args.variable} at flutter "
-              f"{fp.value if fp.value is not None else float('nan'):.5f}, k_f "
-              f"{fp.frequency if fp.frequency is not None else float('nan'):.4f}", flush=True)
+        for batch in (int(b) for b in args.batch.split(",")):
+            with tempfile.TemporaryDirectory() as out:
+                t0 = time.perf_counter()
+                r = flutter_sweep(case, args.variable, values, jobs=jobs, refine=args.refine,
+                                  device=args.device, out_dir=out, resume=False,
+                                  log=lambda *a: None, batch=batch)
+                wall = time.perf_counter() - t0
+            fp = r.flutter[0]
+            each = [p.get("wall_seconds", float("nan")) for p in r.points]
+            rows.append((jobs, batch, wall, len(r.points), float(np.median(each)), fp.value,
+                         fp.frequency))
+            print(f"  {jobs} worker(s), batch {batch}: {wall:7.1f} s, {len(r.points)} "
+                  f"responses (median {np.median(each):.1f} s each), {args.variable} at "
+                  f"flutter {fp.value if fp.value is not None else float('nan'):.5f}, k_f "
+                  f"{fp.frequency if fp.frequency is not None else float('nan'):.4f}",
+                  flush=True)
     print()
-    print("| workers | wall (s) | responses | one response (s, median) | flutter point | k_f |")
-    print("|---|---|---|---|---|---|")
-    for jobs, wall, n, each, v, k in rows:
-        print(f"| {jobs} | {wall:.1f} | {n} | {each:.1f} | "
+    print("| workers | batch | wall (s) | responses | one response or batch (s, median) "
+          "| flutter point | k_f |")
+    print("|---|---|---|---|---|---|---|")
+    for jobs, batch, wall, n, each, v, k in rows:
+        print(f"| {jobs} | {batch} | {wall:.1f} | {n} | {each:.1f} | "
               f"{'none' if v is None else f'{v:.5f}'} | {'n/a' if k is None else f'{k:.4f}'} |")
-    if len(rows) > 1:
-        print(f"\nspeed-up of {rows[-1][0]} workers over {rows[0][0]}: "
-              f"{rows[0][1] / rows[-1][1]:.2f}")
+    for row in rows[1:]:
+        print(f"speed-up of {row[0]} worker(s), batch {row[1]} over {rows[0][0]}, batch "
+              f"{rows[0][1]}: {rows[0][2] / row[2]:.2f}")
 
 
 if __name__ == "__main__":
