@@ -6,8 +6,14 @@ paper's 82 x 50 x 40 grid (cases/rectangular_wing_ar5.toml) and on a ~4M-point
 refinement of it, started from a partly converged steady state so the
 transonic switch is live.
 
-    python scripts/bench_step.py [--devices cpu,cuda:0] [--small-only]
+    python scripts/bench_step.py [--devices cpu,cuda:0] [--small-only] [--huge]
     python scripts/bench_step.py --aeroelastic [--devices ...]
+    python scripts/bench_step.py --batch 1,8,32 [--devices ...]
+
+On the CPU the lane march (aerowarp/kernels/march.py) is timed beside the point kernels;
+on a GPU the Thomas line solves beside parallel cyclic reduction and float32 lines.
+``--batch``: coupled steps of B members marched together (a stream a member on a GPU),
+us per case-step and per case-iteration.
 
 Prints ns per grid point per iteration, split by kernel (FlowSolver.iteration_launches,
 the list iterate() runs), for each device; also the whole iteration replayed from a
@@ -83,6 +89,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--devices", default=None)
     ap.add_argument("--small-only", action="store_true")
+    ap.add_argument("--huge", action="store_true", help="add a ~16.8M-point grid (386 x 236 x "
+                    "184; a GPU's, hours on the CPU)")
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--aeroelastic", action="store_true", help="only the coupled step against "
                     "the flow step (budget 1.1x)")
@@ -97,6 +105,8 @@ def main():
     # ~4M: the paper case refined 3x near the wing with gentler stretching (1.06)
     grids = [("paper 82x50x40", 1.0, None)] + ([] if args.small_only else
                                                 [("~4.3M points", 3.0, 1.06)])
+    if args.huge:   # ~16.8M: 5x the paper case near the wing, stretching 1.04
+        grids.append(("~16.8M points", 5.0, 1.04))
     print(f"warp {wp.__version__}, float64, ns per grid point per iteration (best of {args.reps})")
     if args.body:
         return body_cost(devices, args.reps)
