@@ -463,6 +463,10 @@ class Output:
     figures: bool = param(True, doc="Write PNG figures.")
     checkpoint_every: int = param(500, doc="Steps between checkpoints of an aeroelastic run "
                                   "(checkpoint.npz, written atomically; 0: none).", low=0)
+    vtk: bool = param(False, doc="Write ParaView files (vtk/: the field .vts, the wing and "
+                      "body surfaces .vtu, run.pvd; aerowarp run --vtk).")
+    vtk_every: int = param(0, doc="Steps between VTK snapshots of a forced or aeroelastic "
+                           "run (0: the end of each stage only).", low=0)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -68,12 +68,13 @@ def cmd_run(args) -> int:
         if args.case:
             raise SystemExit("aerowarp run: give a CASE or --restart DIR, not both")
         case, ck = restart_case(args.restart)
+        case = _with_vtk(case, args.vtk)
         out = Path(args.restart)
         summary = run_case(case, out, device=device, progress=not args.quiet, restart=ck)
     else:
         if not args.case:
             raise SystemExit("aerowarp run: give a CASE file (or --restart DIR)")
-        case = load_case(args.case)
+        case = _with_vtk(load_case(args.case), args.vtk)
         out = Path(args.out) if args.out else Path(case.output.directory) / case.case.name
         if case.structure.source != "none" and case.motion.kind == "none" and \
                 not is_aeroelastic(case):
@@ -84,6 +85,13 @@ def cmd_run(args) -> int:
         summary = run_case(case, out, device=device, progress=not args.quiet)
     _print_run(case, summary, out, device)
     return 0
+
+
+def _with_vtk(case, vtk: bool):
+    if not vtk:
+        return case
+    import dataclasses
+    return dataclasses.replace(case, output=dataclasses.replace(case.output, vtk=True))
 
 
 def _print_run(case, summary, out, device) -> None:
@@ -226,6 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--restart", metavar="DIR", help="continue the aeroelastic run whose "
                    "checkpoint.npz is in DIR (bit for bit)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--vtk", action="store_true", help="also write ParaView files into "
+                   "OUT/vtk (output.vtk = true; output.vtk_every sets the snapshots of a "
+                   "forced or aeroelastic run)")
     _device_option(p)
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("flutter", help="responses along a sweep of the free stream, their "

@@ -123,7 +123,22 @@ def _mode_shape(case, grid, mode: int):
     return h[mode - 1], hx[mode - 1]
 
 
-def run_forced(case, solver, out, progress) -> ForcedResponse:
+def _vtk_writer(case, out, grid):
+    if not case.output.vtk:
+        return None
+    from .vtk import VTKWriter
+    return VTKWriter(out, case, grid)
+
+
+def _vtk_every(case, vtk, snap):
+    """A step callback that writes a VTK snapshot every output.vtk_every steps."""
+    every = case.output.vtk_every
+    if vtk is None or not every:
+        return lambda step: None
+    return lambda step: snap() if step % every == 0 else None
+
+
+def run_forced(case, solver, out, progress, vtk=None) -> ForcedResponse:
     m, tm = case.motion, case.time
     shape = None
     if m.kind == "mode":     # the case's own mode, motion.amplitude its generalized coordinate
@@ -131,6 +146,7 @@ def run_forced(case, solver, out, progress) -> ForcedResponse:
     amplitude = math.radians(m.amplitude) if m.kind == "pitch" else m.amplitude
     spc = steps_per_cycle(case)
     bar = _progress_bar(m.cycles * spc, f"{m.kind} k={m.reduced_frequency:g}", progress)
+    snap = _vtk_every(case, vtk, lambda: vtk.snapshot(solver, solver.tau, unsteady=True))
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -140,7 +156,8 @@ def run_forced(case, solver, out, progress) -> ForcedResponse:
                 mode_shape=shape,
                 moment_axis=m.pitch_axis, scheme=tm.scheme, tolerance=tm.subiteration_tolerance,
                 max_subiterations=tm.max_subiterations,
-                progress=(lambda s, n: bar.update(1)) if bar is not None else None)
+                progress=lambda s, n: (bar.update(1) if bar is not None else None,
+                                       snap(s)))
     except NonFiniteFlowError as exc:
         raise _stop(case, out, exc, exc.state, f"step {exc.step} of the motion") from None
     finally:
@@ -148,6 +165,9 @@ def run_forced(case, solver, out, progress) -> ForcedResponse:
             bar.close()
     for w in caught:
         warnings.warn(f"{case.path}: {w.message}", stacklevel=2)
+    if vtk is not None and not (case.output.vtk_every and
+                                (m.cycles * spc) % case.output.vtk_every == 0):
+        vtk.snapshot(solver, solver.tau, unsteady=True)   # the last step, if not written yet
     return forced
 
 
@@ -219,7 +239,8 @@ def restart_case(directory):
     return load_case(path), ck
 
 
-def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_after=None):
+def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_after=None,
+                    vtk=None):
     """The coupled response from the solver's (steady) state, or from ``restart`` (a
     checkpoint's arrays), checkpointed into ``out`` (None: no files); returns (AeroelasticSolver, CaseStructure, FreeStream,
     AeroelasticHistory, identification). ``stop_after``: end after that many steps of this
@@ -245,6 +266,13 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
     if bar is not None:
         bar.update(done)
     every = case.output.checkpoint_every
+    h_shapes = None if vtk is None else solver.shape_h.numpy()[:ae.n]
+
+    def snapshot():
+        vtk.snapshot(solver, ae.integrator.time, unsteady=True,
+                     deflection=np.tensordot(ae.integrator.q, h_shapes, axes=1))
+    snap = _vtk_every(case, vtk, snapshot)
+    step0 = done
 
     def checkpoint(h):
         _fill_subiterations(solver, h)
@@ -257,7 +285,8 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
     try:
         with _Signals() as sig:
             try:
-                ae.march(todo, history, progress=(lambda k: bar.update(1)) if bar else None,
+                ae.march(todo, history,
+                         progress=lambda k: (bar.update(1) if bar else None, snap(step0 + k)),
                          checkpoint=checkpoint, checkpoint_every=every,
                          stop=lambda: sig.caught is not None)
             except NonFiniteFlowError as exc:
@@ -277,6 +306,9 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
     _fill_subiterations(solver, history)
     if every or stop_after is not None:
         checkpoint(history)
+    if vtk is not None and not (case.output.vtk_every and
+                                (history.rows - 1) % case.output.vtk_every == 0):
+        snapshot()
     h = history.trimmed()
     ident = identify_response(h.tau, h.q, names=cs.equations.names)
     return ae, cs, free, history, ident
@@ -313,20 +345,25 @@ def run_case(case, out_dir, device=None, progress: bool = True, restart: str | N
         summary = json.loads(old.read_text()) if old.exists() else {}
         ck = restart if isinstance(restart, dict) else read_checkpoint(restart)
         ae, cs, free, history, ident = run_aeroelastic(case, solver, out, progress, restart=ck,
-                                                       stop_after=stop_after)
+                                                       stop_after=stop_after,
+                                                       vtk=_vtk_writer(case, out, grid))
     else:
         if aeroelastic and case.structure.start == "held":
             from .aeroelastic import hold_initial_shape
             hold_initial_shape(case, solver)
         steady = run_steady(case, solver, out, progress)
-        forced = run_forced(case, solver, out, progress) if case.motion.kind != "none" else None
+        vtk = _vtk_writer(case, out, grid)
+        if vtk is not None:
+            vtk.snapshot(solver, 0.0)
+        forced = run_forced(case, solver, out, progress, vtk) if case.motion.kind != "none" \
+            else None
         summary = outputs.summary(case, solver, steady, forced)
         summary["wall_seconds"] = time.time() - t_start
         outputs.write_run(out, case, solver, steady, forced, summary)
         if not aeroelastic:
             return summary
         ae, cs, free, history, ident = run_aeroelastic(case, solver, out, progress,
-                                                       stop_after=stop_after)
+                                                       stop_after=stop_after, vtk=vtk)
     summary["aeroelastic"] = outputs.aeroelastic_summary(case, ae, cs, free, history, ident)
     summary["wall_seconds"] = summary.get("wall_seconds", 0.0) + time.time() - t_start
     outputs.write_aeroelastic(out, case, ae, cs, history, summary)
