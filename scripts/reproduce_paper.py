@@ -957,13 +957,24 @@ def minutes(seconds: float) -> str:
     return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
 
 
-# Measured on the 2-core CPU with release 0.1.2 (the full boundary's first refinement and
-# the loads; docs/paper/README.md of that release): the costs the CPU estimate rests on.
-CPU_COSTS = ("On the 2-core CPU (measured with release 0.1.2): a response on the 92 x 50 x 50 "
-             "grid (841 steps, automatic sub-iterations) took 331 s with one other run on the "
-             "two cores and 411 to 665 s with two others, its steady march 106 s, the loads 5 "
-             "to 11 minutes a Mach number; at these costs the whole full study would take "
-             "about 4.5 to 5 hours on the two cores, one worker a core (not run whole there).")
+# Measured costs the estimates rest on (their releases named): the full boundary's first
+# refinement and the loads on the 2-core CPU with 0.1.2; the whole study once on an H100
+# with 0.2.0 (docs/paper/results.json of that run); the fighter part on the CPU with 0.3.0.
+CPU_COSTS = ("On the 2-core CPU: with release 0.1.2 a response on the 92 x 50 x 50 grid "
+             "(841 steps, automatic sub-iterations) took 331 s with one other run on the "
+             "two cores and 411 to 665 s with two others, its steady march 106 s, the loads "
+             "5 to 11 minutes a Mach number (4.5 to 5 hours for the whole study); release "
+             "0.3.0's iteration is three times faster on the CPU (the lane march: "
+             "docs/flow-solver.md), and its fighter part took 12.9 minutes with two "
+             "workers (responses of 373 steps on 82 x 52 x 50 in 67 to 130 s), from which "
+             "the whole study would take about 2 hours on the two cores (estimated, not run "
+             "whole there).")
+GPU_WHOLE_RUN = ("The whole study ran once on one H100 (16-core host, 8 workers sharing the "
+                 "GPU, release 0.2.0) in 5.5 minutes: rae 2 s, cylinder 2 s, modes 2 s, loads "
+                 "36 s, boundary 3.7 min, fighter 36 s, store 32 s. Its fighter started from "
+                 "steady flows stopped at 6000 iterations (max |R| 3.3e-7 and 1.2e-6); rerun "
+                 "on the CPU from converged ones (0.3.0, 12 000 allowed: 9130 and 10 260 "
+                 "iterations) it gave the same flutter points to five digits.")
 
 
 def full_cost_lines(res) -> list:
@@ -972,6 +983,8 @@ def full_cost_lines(res) -> list:
     times = res.get("_times", {})
     out = []
     devices = {v["device"] for v in times.values()}
+    if not (set(PARTS) <= set(times) and len(devices) == 1):
+        out.append(GPU_WHOLE_RUN)
     if set(PARTS) <= set(times) and len(devices) == 1:
         total = sum(v["seconds"] for v in times.values())
         jobs = max(v["jobs"] for v in times.values())
