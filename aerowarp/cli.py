@@ -38,7 +38,39 @@ def cmd_info(args) -> int:
         print(f"  {alias:8s} {d.name}{extra}")
     print(f"selected   {device}  (--device {args.device})")
     print(f"kernel cache {wp.config.kernel_cache_dir}")
+    for alias in available_devices():
+        done, total = kernels_compiled(alias)
+        print(f"  {alias}: {done} of {total} kernel modules of this release compiled"
+              + ("" if done == total else " (the first run compiles the rest, seconds to a "
+                 "minute or two)"))
     return 0
+
+
+KERNEL_MODULES = ("body", "cut", "farfield", "loads", "motion", "residual", "sweeps",
+                  "timestep")
+
+
+def kernels_compiled(alias: str) -> tuple:
+    """(compiled, total) of aerowarp's fixed kernel modules in Warp's cache for a device
+    (the line-solve and lane kernels, made per shape and width, are compiled on first
+    use and not counted)."""
+    import importlib
+    import os
+
+    import warp as wp
+    d = wp.get_device(alias)
+    block_dim = 1 if d.is_cpu else 256      # Warp's default: a module hash per block size
+    done = 0
+    for name in KERNEL_MODULES:
+        importlib.import_module(f"aerowarp.kernels.{name}")
+        m = wp.get_module(f"aerowarp.kernels.{name}")
+        folder = os.path.join(wp.config.kernel_cache_dir,
+                              m.get_module_identifier(block_dim=block_dim))
+        files = os.listdir(folder) if os.path.isdir(folder) else []
+        want = (lambda f: f.endswith(".o")) if d.is_cpu else \
+            (lambda f: f".sm{d.arch}" in f and f.endswith((".cubin", ".ptx")))
+        done += any(want(f) for f in files)
+    return done, len(KERNEL_MODULES)
 
 
 def cmd_grid(args) -> int:

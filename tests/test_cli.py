@@ -23,6 +23,22 @@ def test_info_lists_cpu(capsys):
     assert "warp" in text and "cpu" in text and "kernel cache" in text
 
 
+def test_info_counts_the_compiled_kernel_modules(device, capsys):
+    """Once every fixed kernel module is loaded on a device (compiled or taken from the
+    cache), `aerowarp info` finds each one's binary in Warp's cache for that device."""
+    import importlib
+
+    import warp as wp
+
+    from aerowarp.cli import KERNEL_MODULES, kernels_compiled
+    for name in KERNEL_MODULES:
+        wp.load_module(importlib.import_module(f"aerowarp.kernels.{name}"), device=device)
+    assert kernels_compiled(device) == (len(KERNEL_MODULES), len(KERNEL_MODULES))
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    assert f"{device}: {len(KERNEL_MODULES)} of {len(KERNEL_MODULES)} kernel modules" in out
+
+
 def test_bad_case_is_one_line_exit_2(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[flow]\nmach = 2.5\n[wing.right]\ntip_chord = 1.0\nsemispan = 2.0\n")
