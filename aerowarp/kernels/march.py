@@ -63,12 +63,11 @@ def make_residual_march(width: int):
             return vec()
         if co.linear_sign < f64(0.0):
             return co.E * u
-        us = co.u_star
-        out = vec()
-        for q in range(W):
-            if u[q] > us:
-                out[q] = (u[q] - us) * (co.E + co.F * (u[q] + us))
-        return out
+        # branch-free (the supersonic lanes change from point to point): at u <= u* the
+        # product is (u* - u*) (...) = 0, the point function's value
+        us = vec(co.u_star)
+        m = wp.max(u, us)
+        return wp.cw_mul(m - us, vec(co.E) + co.F * (m + us))
 
     @wp.func
     def dflux_v(co: TSPCoef, u: vec):
@@ -246,8 +245,7 @@ def make_residual_march(width: int):
                 elif co.linear_sign == f64(0.0):
                     sup = vec()
                     for q in range(W):
-                        if u_m[q] > co.u_star:
-                            sup[q] = f64(1.0)
+                        sup[q] = wp.where(u_m[q] > co.u_star, f64(1.0), f64(0.0))
                     mu = sel(sup, wp.min(fm, zero) / ch * g.inv_hx[i])
                 if co.linear_sign > f64(0.0):
                     kp = vec((co.E / ch + ch * xyp * xyp) * g.inv_hx[i + 1])
@@ -257,9 +255,9 @@ def make_residual_march(width: int):
                     km = vec(ch * xym * xym * g.inv_hx[i])
                 lim = f64(0.5) * wp.abs(co.E)
                 al = vec(alpha[j])
+                al_sup = alpha[j] + alpha_sup[j]
                 for q in range(W):
-                    if wp.min(fp[q], fm[q]) < lim:
-                        al[q] = alpha[j] + alpha_sup[j]
+                    al[q] = wp.where(wp.min(fp[q], fm[q]) < lim, al_sup, al[q])
                 al = al * g.inv_hx[i]
                 a[i, j, r] = -al - th * km * iw + th * mu * iw
                 b[i, j, r] = one + al + th * (kp + km) * iw - th * mu * iw
