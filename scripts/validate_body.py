@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.integrate import trapezoid  # numpy 1.x and 2.x alike
 
 from aerowarp.analysis.theory import parabolic_arc_body_cp, wing_body_lift_ratio
 from aerowarp.forced import run_forced_motion
@@ -220,7 +221,7 @@ def part3_wing_body(lines, plt):
     fig.savefig(DOCS / "body_wing_cylinder_vs_alone.png", dpi=110)
     plt.close(fig)
     k_wb = wing_body_lift_ratio(0.25 / 2.5)
-    ratio = np.trapezoid(clb, eta) / np.trapezoid(cla, ya / 2.25)
+    ratio = trapezoid(clb, eta) / trapezoid(cla, ya / 2.25)
     dg, de = clb / clg_i - 1, clb / cla_i - 1
     outboard = eta > 0.7
     ph = lambda a, b: np.max(np.abs(np.degrees(np.angle(a / b))))  # noqa: E731

@@ -1,6 +1,7 @@
 """Bogner-Fox-Schmit plate FE (aerowarp.structure.plate) against published, analytic and
 independent 1-D results. `pytest -s` prints the tables quoted in docs/plate-fe.md."""
 import numpy as np
+from scipy.integrate import trapezoid  # numpy 1.x and 2.x alike
 import pytest
 import scipy.linalg as sla
 
@@ -415,7 +416,7 @@ def test_agard_445_6_frequencies_reported():
     assert le * te < 0
     xs = np.linspace(0, 1, 20001)
     sec = Section("naca65a", 0.04)
-    area_ratio = np.trapezoid(2 * sec.half_thickness(xs), xs)       # section area / c^2
+    area_ratio = trapezoid(2 * sec.half_thickness(xs), xs)       # section area / c^2
     cr, ct, s = 0.5587, 0.3682, 0.762
     int_c2 = s * (cr**2 + cr * ct + ct**2) / 3
     volume = area_ratio * int_c2

@@ -34,6 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import trapezoid  # numpy 1.x and 2.x alike
 
 __all__ = ["BodySurface", "body_surface"]
 
@@ -102,7 +103,7 @@ class BodySurface:
             if t.size >= 3:
                 tt = np.r_[t, t[0] + 2 * np.pi]
                 f = np.r_[p, p[0]] * np.sin(tt)
-                out[i] = 2.0 * self.radius[i] * np.trapezoid(f, tt)
+                out[i] = 2.0 * self.radius[i] * trapezoid(f, tt)
         return out
 
 
