@@ -22,6 +22,31 @@ def _atomic_write_bytes(path: Path, data: bytes) -> Path:
     return path
 
 
+def remove_stale_temporaries(folder) -> list:
+    """Remove the temporary files of writes that a killed process left unfinished (named
+    ``.NAME.tmp-PID``, PID not a live process); returns their names."""
+    gone = []
+    for f in Path(folder).glob(".*.tmp-*"):
+        try:
+            pid = int(f.name.rsplit("-", 1)[1])
+        except ValueError:
+            continue
+        if pid != os.getpid() and not _alive(pid):
+            f.unlink(missing_ok=True)
+            gone.append(f.name)
+    return gone
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def write_json(path, obj) -> Path:
     return _atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
 

@@ -326,15 +326,52 @@ def _fill_subiterations(solver, history) -> None:
     history.filled = n
 
 
+def output_bytes(case, grid) -> int:
+    """About what a run writes at its largest (bytes): the final state and the steady
+    surface fields (eight fields of the grid), a checkpoint and its temporary copy (eight
+    more), the VTK snapshots (three fields each), with half again for the small files."""
+    fields = 16
+    if case.output.vtk:
+        from .case import is_aeroelastic
+        steps = case.time.steps if is_aeroelastic(case) else \
+            case.motion.cycles * steps_per_cycle(case) if case.motion.kind != "none" else 0
+        every = case.output.vtk_every
+        fields += 3 * (2 + (steps // every if every and steps else 0))
+    return int(1.5 * fields * 8 * grid.size)
+
+
+def check_output_dir(out: Path, need: int, where: str) -> None:
+    """Refuse, before any work, an output folder that cannot be made or written, or whose
+    disk lacks the room the run needs (one RunError naming the folder and what to do)."""
+    import shutil
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".aerowarp_write_test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise RunError(f"{where}: output folder {out}: cannot be written "
+                       f"({exc.strerror or exc}); give another with --out (or "
+                       "output.directory)") from None
+    from .io import remove_stale_temporaries
+    remove_stale_temporaries(out)     # a killed run's half-written files (never read)
+    free = shutil.disk_usage(out).free
+    if free < need:
+        raise RunError(f"{where}: output folder {out}: {free / 1e6:.1f} MB free on its disk, "
+                       f"and the run writes about {need / 1e6:.1f} MB (the final state, "
+                       "checkpoints, VTK snapshots); free some room or give another folder "
+                       "with --out")
+
+
 def run_case(case, out_dir, device=None, progress: bool = True, restart: str | None = None,
              stop_after: int | None = None) -> dict:
     """Run ``case`` (steady, then its motion or its coupled response) and write every result
     into ``out_dir``. ``restart``: a checkpoint file to continue from (aeroelastic)."""
     from .case import is_aeroelastic
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     t_start = time.time()
     grid = build_grid(case)
+    check_output_dir(out, output_bytes(case, grid), case.path)
     solver = FlowSolver(case, grid, device=device)
     aeroelastic = is_aeroelastic(case)
     if restart is not None:
