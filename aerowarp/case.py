@@ -19,6 +19,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from . import units
 
 __all__ = [
@@ -640,6 +642,28 @@ def _check_case(case: Case, fail) -> None:
     _check_free_stream(case, fail)
     if case.body is not None and case.body.radius <= 0.0:
         fail("body.radius", case.body.radius, "must be > 0")
+    if case.body is not None and case.body.kind != "rae":
+        _check_root_outside_body(case, fail)
+
+
+def _check_root_outside_body(case: Case, fail) -> None:
+    """The wing's root must lie on or outside the body along the root chord (the panels
+    start at the body side); a body through the wing would swallow wing points."""
+    from .geometry.bodies import BodyOfRevolution
+    try:
+        body = BodyOfRevolution.from_case(case.body)
+    except (ValueError, NotImplementedError):
+        return   # the body's own keys are refused elsewhere
+    for side, panel in (("right", case.wing.right), ("left", case.wing.left)):
+        if panel is None:
+            continue
+        x = panel.root_x_le + np.linspace(0.0, panel.root_chord, 41)
+        r = float(np.max(body.radius_at(x)))
+        if panel.root_y < r * (1.0 - 1e-9):
+            fail(f"wing.{side}.root_y", panel.root_y,
+                 f"inside the body: its radius is up to {r:g} along the root chord (x "
+                 f"{x[0]:g} to {x[-1]:g}); the root must be at the body side, root_y >= "
+                 f"{r:g} (or a smaller body.radius)")
 
 
 FREE_STREAM_WAYS = ("dynamic_pressure", "altitude", "velocity", "speed_index")

@@ -76,7 +76,13 @@ def _from_file(case) -> ModalModel:
         kw["frequencies"] = st.frequencies
     if st.generalized_masses:
         kw["generalized_masses"] = st.generalized_masses
-    model = _select(case, load_modes(path, **kw))
+    try:
+        loaded = load_modes(path, **kw)
+    except ModalModelError as exc:     # name the case and the key that led here
+        msg = str(exc)
+        raise ModalModelError(f"{case.path}: structure.modes_file = {st.modes_file!r}: "
+                              f"{msg}") from None
+    model = _select(case, loaded)
     check_on_planform(case, model)
     if all(s == "panel" for s in model.symmetry):
         return full_span_modes(model, st.symmetry)
