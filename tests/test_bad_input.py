@@ -120,6 +120,8 @@ def _agard(tmp_path, old, new):
     ("a corrupt mode file", lambda t: (t.joinpath("bad.dat").write_text("1 2 x\nnot modes\n"),
                                        _agard(t, repr(MODES).replace("'", '"'), '"bad.dat"'))[1],
      "structure.modes_file"),
+    ("a mode file short of the tip (the wing 1.5 times longer than the file's)",
+     lambda t: _agard(t, "semispan = 30.0", "semispan = 45.0"), "structure.modes_file"),
     ("the body through the wing", lambda t: t.joinpath("c.toml").write_text(
         CYLINDER.read_text().replace("radius = 0.25", "radius = 3.0")) and t / "c.toml",
      "wing.right.root_y"),

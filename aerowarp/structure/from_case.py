@@ -90,6 +90,7 @@ def _from_file(case) -> ModalModel:
 
 
 PLANFORM_TOLERANCE = 0.05  # of the root chord: how far a structural point may lie off the wing
+PLANFORM_COVERAGE = 0.10   # of the semispan: how far short of the tip the points may stop
 
 
 def check_on_planform(case, model: ModalModel) -> None:
@@ -112,6 +113,19 @@ def check_on_planform(case, model: ModalModel) -> None:
             f"({where[0]:g}, {where[1]:g}) lies {worst:g} off the planform (allowed "
             f"{tol:g}, 5 % of the root chord); the file's lengths must be in the planform's unit "
             "and its points on this wing")
+    # the points must also span the panel: beyond them the spline extrapolates the shapes
+    y = np.asarray(model.points)[:, 1]
+    for side, panel, sign in (("right", w.right, 1.0), ("left", w.left_panel, -1.0)):
+        on = sign * y > panel.root_y      # points out on this panel (the root is shared)
+        if not on.any():
+            continue                       # one panel's modes (mirrored to full span later)
+        reach = float(np.max(sign * y[on])) - panel.root_y
+        if reach < (1.0 - PLANFORM_COVERAGE) * panel.semispan:
+            raise ModalModelError(
+                f"{case.path}: structure.modes_file = {case.structure.modes_file!r}: its points "
+                f"reach {reach:g} of the {side} panel's semispan {panel.semispan:g} (at least "
+                f"{100 * (1 - PLANFORM_COVERAGE):.0f} % wanted: beyond them the mode shapes "
+                "would be extrapolated); the file must be for this wing")
 
 
 def _scales(case):
