@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from . import units
+from .geometry.bodies import RAE_BODY_MISSING, BodyOfRevolution
 
 __all__ = [
     "Case", "CaseError", "load_case", "parse_case", "case_format_markdown",
@@ -162,9 +163,6 @@ class Wing:
 
 BODY_KINDS = ("ogive_cylinder", "parabolic_nose_cylinder", "ellipsoid", "parabolic_arc_body",
               "table", "rae")
-RAE_BODY_MISSING = ("the RAE body B2's dimensions (AGARD-AR-138, case B4) are not public "
-                    "here; give the body as kind = 'table' (stations, radii): "
-                    "cases/paper/rae_wing_body.toml has a documented stand-in")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -649,7 +647,6 @@ def _check_case(case: Case, fail) -> None:
 def _check_root_outside_body(case: Case, fail) -> None:
     """The wing's root must lie on or outside the body along the root chord (the panels
     start at the body side); a body through the wing would swallow wing points."""
-    from .geometry.bodies import BodyOfRevolution
     try:
         body = BodyOfRevolution.from_case(case.body)
     except (ValueError, NotImplementedError):

@@ -17,6 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+RAE_BODY_MISSING = ("the RAE body B2's dimensions (AGARD-AR-138, case B4) are not public "
+                    "here; give the body as kind = 'table' (stations, radii): "
+                    "cases/paper/rae_wing_body.toml has a documented stand-in")
+
 
 @dataclass(frozen=True)
 class BodyOfRevolution:
@@ -31,8 +35,7 @@ class BodyOfRevolution:
     @classmethod
     def from_case(cls, body, scale: float = 1.0):
         """From a :class:`aerowarp.case.Body`, lengths divided by ``scale`` (the reference chord)."""
-        if body.kind == "rae":      # refused when the case is read (case.RAE_BODY_MISSING)
-            from ..case import RAE_BODY_MISSING
+        if body.kind == "rae":      # refused when the case is read, with this message
             raise NotImplementedError(RAE_BODY_MISSING)
         return cls(body.kind, body.length / scale, body.radius / scale, body.nose_length / scale,
                    body.x_nose / scale, tuple(np.asarray(body.stations) / scale),
