@@ -4,14 +4,15 @@ Physics: Hodges & Pierce's typical section (examples/section_flutter_point.py) o
 linear small-disturbance equation at several Mach numbers; at each one steady flow
 and coupled responses at a bracket of flutter speed indices, then secant refinements,
 the responses run in parallel worker processes (dask.distributed: one a core, or
---jobs N; --batch B marches B responses side by side on one GPU). Compressibility
-lowers the flutter speed as M rises (the linear equation has no transonic dip); at
-M 0.1 the point is Theodorsen's (U_F / (b omega_alpha) 2.1839). With `--out` it writes
+--jobs N; --batch B marches B responses side by side on one GPU). The flutter speed
+stays nearly flat to M 0.3 and falls beyond (2.170, 2.172, 2.150, 2.138 at M 0.1, 0.3,
+0.5, 0.6 here: the linear equation has no transonic dip); at M 0.1 the point is
+Theodorsen's (U_F / (b omega_alpha) 2.1839). With `--out` it writes
 what `aerowarp flutter` writes there: flutter.json, flutter.csv, vg.png, boundary.png.
 
     python examples/flutter_boundary.py [--coarse] [--jobs 2] [--device cpu] [--out DIR]
 
-Expected cost on the 2-core CPU with two workers: about 2 minutes (--coarse: 30 s).
+Expected cost on the 2-core CPU with two workers: about 40 s (--coarse: 20 s).
 """
 from __future__ import annotations
 

@@ -9,7 +9,7 @@ magnitude and phase lead per radian of pitch.
 
     python examples/forced_pitch.py [--coarse] [--device cpu]
 
-Expected cost on the 2-core CPU: about 20 s (--coarse: 8 s).
+Expected cost on the 2-core CPU: about 5 s (--coarse: 4 s).
 """
 from __future__ import annotations
 

@@ -12,7 +12,7 @@ which the beam does not.
 
     python examples/plate_modes.py [--coarse] [--plot modes.png]
 
-Expected cost: about 2 s (--coarse: under a second). NumPy and SciPy only (no Warp).
+Expected cost: under a second. NumPy and SciPy only (no Warp).
 """
 from __future__ import annotations
 

@@ -11,7 +11,7 @@ omega_alpha 0.6490: V_I 0.4883).
 
     python examples/section_flutter_point.py [--coarse] [--device cpu]
 
-Expected cost on the 2-core CPU: about 30 s (--coarse: 10 s).
+Expected cost on the 2-core CPU: about 15 s (--coarse: 10 s).
 """
 from __future__ import annotations
 
