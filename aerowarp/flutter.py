@@ -208,16 +208,7 @@ def response_points(cases, variable: str, values, steadies, device="cpu",
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             solver = FlowSolver(pc, grids[key], device=device)
-            n = 2 if pc.structure.source == "section" else pc.structure.n_modes
-            solver.set_motion_shapes(np.zeros((n,) + solver.shape[:2]),
-                                     np.zeros((n,) + solver.shape[:2]))
-            if np.shape(steady["q"]) != (n,):
-                steady = dict(steady, q=np.zeros(n), q_dot=np.zeros(n))
-            solver.state.load_numpy(steady)
-            solver.start_from_rest()
-            quiet = dataclasses.replace(pc, output=dataclasses.replace(pc.output,
-                                                                       checkpoint_every=0))
-            ae, cs, free = from_case(quiet, solver, free)
+            ae, cs, free = from_case(_start_from(pc, solver, steady), solver, free)
         history = AeroelasticHistory.empty(ae.default_steps, ae.n)
         ae.record(history)
         members.append(dict(i=i, pc=pc, value=value, free=free, ae=ae, cs=cs,
@@ -271,10 +262,10 @@ def _identify(p: dict) -> dict:
     return p
 
 
-def _run_from(case, solver, steady: dict, free):
-    """run_aeroelastic from a steady state: the solver's motion arrays sized for this
-    structure first; the steady file holds q0 for a held start)."""
-    from .run import run_aeroelastic
+def _start_from(case, solver, steady: dict):
+    """The solver at the steady state, its motion arrays sized for this structure (the
+    steady file holds q0 for a held start); returns the case without checkpoints (a
+    sweep's response keeps no files)."""
     n = 2 if case.structure.source == "section" else case.structure.n_modes
     shape = solver.shape[:2]
     solver.set_motion_shapes(np.zeros((n,) + shape), np.zeros((n,) + shape))
@@ -282,8 +273,13 @@ def _run_from(case, solver, steady: dict, free):
         steady = dict(steady, q=np.zeros(n), q_dot=np.zeros(n))
     solver.state.load_numpy(steady)
     solver.start_from_rest()
-    quiet = dataclasses.replace(case, output=dataclasses.replace(case.output, checkpoint_every=0))
-    return run_aeroelastic(quiet, solver, None, False, free=free)
+    return dataclasses.replace(case, output=dataclasses.replace(case.output, checkpoint_every=0))
+
+
+def _run_from(case, solver, steady: dict, free):
+    """run_aeroelastic from a steady state (:func:`_start_from`)."""
+    from .run import run_aeroelastic
+    return run_aeroelastic(_start_from(case, solver, steady), solver, None, False, free=free)
 
 
 # ---------------------------------------------------------------- the crossing

@@ -19,8 +19,6 @@ from __future__ import annotations
 import argparse
 import math
 
-import numpy as np
-
 import aerowarp as aw
 
 E, NU, RHO, T = 70e9, 0.3, 2700.0, 0.01
@@ -46,7 +44,7 @@ def main(argv=None) -> dict:
     narrow = beam_frequencies(E * T ** 3 / 12.0)
     wide = beam_frequencies(E * T ** 3 / (12.0 * (1.0 - NU ** 2)))
     print(f"plate FE {n_chord} x {n_span}: frequencies (Hz) " + ", ".join(f"{f:.2f}" for f in hz))
-    print(f"generalized masses (kg, shapes of unit largest deflection): "
+    print("generalized masses (kg, shapes of unit largest deflection): "
           + ", ".join(f"{m:.3f}" for m in model.generalized_masses))
     bending = sorted(hz)[:1] + [f for f in sorted(hz) if abs(f / wide[1] - 1) < 0.1][:1]
     for n, f in enumerate(bending):

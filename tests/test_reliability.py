@@ -5,26 +5,10 @@ import signal
 import time
 
 import numpy as np
-import pytest
 
 from aerowarp.cli import main
 
-from test_interrupt import _case_file, _cli
-
-
-def _wait_for_checkpoint(path, process, rows=0, timeout=120):
-    """Wait until the checkpoint exists (and holds more than ``rows`` steps)."""
-    t0 = time.time()
-    while time.time() - t0 < timeout and process.poll() is None:
-        if path.exists():
-            try:
-                with np.load(path) as d:
-                    if d["history_q"].shape[0] - 1 > rows:
-                        return
-            except (OSError, ValueError, KeyError):   # being replaced: try again
-                pass
-        time.sleep(0.05)
-    raise AssertionError("no checkpoint appeared")
+from test_interrupt import _case_file, _cli, stop_by_signal, wait_for_checkpoint
 
 
 def test_sigkill_leaves_whole_files_and_a_checkpoint_that_restarts(tmp_path):
@@ -36,7 +20,7 @@ def test_sigkill_leaves_whole_files_and_a_checkpoint_that_restarts(tmp_path):
     assert whole.wait(timeout=300) == 0, whole.stderr.read()
     p = _cli("run", str(case), "--out", str(tmp_path / "cut"), "--quiet")
     ck = tmp_path / "cut" / "checkpoint.npz"
-    _wait_for_checkpoint(ck, p, rows=40)
+    wait_for_checkpoint(ck, p, rows=40)
     time.sleep(0.3)                        # somewhere between two checkpoints
     p.send_signal(signal.SIGKILL)
     assert p.wait(timeout=60) == -signal.SIGKILL
@@ -62,18 +46,9 @@ def test_sigkill_leaves_whole_files_and_a_checkpoint_that_restarts(tmp_path):
 
 
 def test_sigterm_writes_a_checkpoint_and_exits(tmp_path):
-    case = _case_file(tmp_path)
-    p = _cli("run", str(case), "--out", str(tmp_path / "run"), "--quiet")
-    ck = tmp_path / "run" / "checkpoint.npz"
-    _wait_for_checkpoint(ck, p)
-    p.send_signal(signal.SIGTERM)
-    assert p.wait(timeout=120) == 2
-    err = p.stderr.read()
-    assert "stopped by SIGTERM" in err and "--restart" in err, err
-    with np.load(ck) as d:
-        done = d["history_q"].shape[0] - 1
-    # the checkpoint of the step it stopped at, not only the last periodic one
-    assert len((tmp_path / "run" / "history.csv").read_text().splitlines()) == done + 2
+    """SIGTERM (what a batch system sends): the checkpoint of the step it stopped at,
+    not only the last periodic one, and exit status 2 (tests/test_interrupt.py)."""
+    stop_by_signal(_case_file(tmp_path), tmp_path / "run", signal.SIGTERM)
 
 
 def test_an_unwritable_output_folder_is_refused_before_the_run(tmp_path, capsys):

@@ -60,6 +60,21 @@ def residual_at(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
     return r
 
 
+@wp.func
+def store_residual(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
+                   phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
+                   g: TSPGrid, co: TSPCoef, ts: wp.array(dtype=f64), w_up: wp.array2d(dtype=f64),
+                   w_lo: wp.array2d(dtype=f64), gam: wp.array2d(dtype=f64),
+                   theta: wp.array(dtype=f64), rhs: wp.array3d(dtype=f64),
+                   res: wp.array3d(dtype=f64), i: int, j: int, k: int):
+    """res = R and rhs = -theta_j R at a point (+0 on the upstream and downstream planes)."""
+    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
+    res[i, j, k] = r
+    rhs[i, j, k] = -theta[j] * r
+    if i == 0 or i == phi.shape[0] - 1:
+        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0
+
+
 @wp.kernel
 def residual_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
                     phi_n1: wp.array3d(dtype=f64), phi_n2: wp.array3d(dtype=f64),
@@ -69,11 +84,8 @@ def residual_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
                     res: wp.array3d(dtype=f64)):
     """rhs = -theta_j R (the sweeps' right side) and res = R (unscaled, for norms)."""
     i, j, k = wp.tid()
-    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
-    res[i, j, k] = r
-    rhs[i, j, k] = -theta[j] * r
-    if i == 0 or i == phi.shape[0] - 1:
-        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0
+    store_residual(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, theta, rhs, res,
+                   i, j, k)
 
 
 @wp.kernel
@@ -89,11 +101,8 @@ def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dt
     """residual_kernel and sweeps.x_diagonals_kernel in one launch (a GPU: one launch and
     one read of the neighbourhood instead of two)."""
     i, j, k = wp.tid()
-    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
-    res[i, j, k] = r
-    rhs[i, j, k] = -theta[j] * r
-    if i == 0 or i == phi.shape[0] - 1:
-        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0
+    store_residual(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, theta, rhs, res,
+                   i, j, k)
     v = x_diagonal_row(phi, g, co, theta, alpha, alpha_sup, i, j, k)
     a[i, j, k] = v[0]
     b[i, j, k] = v[1]
