@@ -34,6 +34,8 @@ FILES = {
                       "output.checkpoint_every steps; `aerowarp run --restart DIR`)",
     "body_surface.csv": "steady body Cp on the top, side and bottom generators, normal force",
     "final_state.npz": "the flow state at the end of the run (every time level; a restart)",
+    "vtk/": "ParaView files (output.vtk): the field .vts, the wing and body .vtu, run.pvd "
+            "the series in tau",
 }
 
 
@@ -94,7 +96,8 @@ def summary(case, solver, steady, forced) -> dict:
     from .case import is_aeroelastic
     skip = ({"history.csv"} if forced is None and not is_aeroelastic(case) else set()) | \
         ({"body_surface.csv"} if case.body is None else set()) | \
-        ({"checkpoint.npz"} if not is_aeroelastic(case) else set())
+        ({"checkpoint.npz"} if not is_aeroelastic(case) else set()) | \
+        ({"vtk/"} if not case.output.vtk else set())
     out["files"] = {n: d for n, d in FILES.items() if n not in skip}
     return out
 

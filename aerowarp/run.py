@@ -123,11 +123,11 @@ def _mode_shape(case, grid, mode: int):
     return h[mode - 1], hx[mode - 1]
 
 
-def _vtk_writer(case, out, grid):
+def _vtk_writer(case, out, grid, resume_until=None):
     if not case.output.vtk:
         return None
     from .vtk import VTKWriter
-    return VTKWriter(out, case, grid)
+    return VTKWriter(out, case, grid, resume_until)
 
 
 def _vtk_every(case, vtk, snap):
@@ -273,6 +273,8 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
                      deflection=np.tensordot(ae.integrator.q, h_shapes, axes=1))
     snap = _vtk_every(case, vtk, snapshot)
     step0 = done
+    if vtk is not None and restart is None:
+        snapshot()        # the start: the structure at q0 and the flow it starts from
 
     def checkpoint(h):
         _fill_subiterations(solver, h)
@@ -306,8 +308,11 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
     _fill_subiterations(solver, history)
     if every or stop_after is not None:
         checkpoint(history)
-    if vtk is not None and not (case.output.vtk_every and
-                                (history.rows - 1) % case.output.vtk_every == 0):
+    # the last state, when the run is over (a march stopped to be continued by a restart
+    # leaves its series to the restart, which takes it up from the checkpoint)
+    over = history.rows - 1 >= total or ae.stopped
+    if vtk is not None and over and not (case.output.vtk_every and
+                                         (history.rows - 1) % case.output.vtk_every == 0):
         snapshot()
     h = history.trimmed()
     ident = identify_response(h.tau, h.q, names=cs.equations.names)
@@ -381,16 +386,16 @@ def run_case(case, out_dir, device=None, progress: bool = True, restart: str | N
         import json
         summary = json.loads(old.read_text()) if old.exists() else {}
         ck = restart if isinstance(restart, dict) else read_checkpoint(restart)
-        ae, cs, free, history, ident = run_aeroelastic(case, solver, out, progress, restart=ck,
-                                                       stop_after=stop_after,
-                                                       vtk=_vtk_writer(case, out, grid))
+        ae, cs, free, history, ident = run_aeroelastic(
+            case, solver, out, progress, restart=ck, stop_after=stop_after,
+            vtk=_vtk_writer(case, out, grid, resume_until=float(ck["structure_time"])))
     else:
         if aeroelastic and case.structure.start == "held":
             from .aeroelastic import hold_initial_shape
             hold_initial_shape(case, solver)
         steady = run_steady(case, solver, out, progress)
         vtk = _vtk_writer(case, out, grid)
-        if vtk is not None:
+        if vtk is not None and not aeroelastic:   # a coupled run's series starts at its start
             vtk.snapshot(solver, 0.0)
         forced = run_forced(case, solver, out, progress, vtk) if case.motion.kind != "none" \
             else None

@@ -8,12 +8,15 @@ grid chords times ``wing.chord_length``):
   point data ``phi`` (the disturbance potential, per U c), ``u`` = phi_x (central in xi,
   per U) and ``cp`` = -2 (phi_x + phi_tau);
 - ``wing_NNNNN.vtu``: the wing's upper and lower surfaces as quadrilaterals on the cut
+  (a 2-D section: segments along the chord)
   (z = +0 and -0, lifted by the deflection), point data ``cp`` and ``deflection`` (the
   modal deflection h = sum q_i h_i, same length unit; 0 for a rigid wing), and ``side``
   (+1 upper, -1 lower);
 - ``body_NNNNN.vtu``: the body of revolution (36 generators), point data ``cp``;
-- ``run.pvd``: the snapshots against time (tau for steady and forced runs' index 0, the
-  physical time in seconds for aeroelastic ones when known).
+- ``run.pvd``: the snapshots against tau = t U / c (the steady flow at 0 for a run
+  without a structure; a coupled run's first snapshot is its start, structure and flow).
+  A restart (``resume_until``) keeps the series up to its checkpoint and goes on from
+  there.
 
 Host copies only: called at the end of a stage or every ``output.vtk_every`` steps by the
 drivers, never inside a step.
@@ -30,10 +33,10 @@ BODY_GENERATORS = 36
 def _pyevtk():
     try:
         from pyevtk.hl import gridToVTK, unstructuredGridToVTK
-        from pyevtk.vtk import VtkGroup, VtkQuad
+        from pyevtk.vtk import VtkGroup, VtkLine, VtkQuad
     except ImportError as exc:   # a dependency: say how to get it
         raise RuntimeError("VTK output needs pyevtk: pip install pyevtk") from exc
-    return gridToVTK, unstructuredGridToVTK, VtkGroup, VtkQuad
+    return gridToVTK, unstructuredGridToVTK, VtkGroup, VtkQuad, VtkLine
 
 
 def length_unit_per_chord(case) -> float:
@@ -53,21 +56,26 @@ def field_arrays(grid, phi, phi_t=None):
     return X, Y, Z, {"phi": phi, "u": u, "cp": cp}
 
 
-def wing_quads(grid):
-    """Quadrilaterals of the wing's (i, j) points: the cells whose four corners are wing
-    points, as (connectivity, (i, j) of the points used)."""
+def wing_cells(grid):
+    """Cells of the wing's (i, j) points: quadrilaterals whose four corners are wing
+    points (a 2-D section, one station: segments along the chord), as (connectivity
+    (n_cells, corners), (i, j) of the points used)."""
     wing = grid.wing_mask
     nx, ny = wing.shape
     index = -np.ones((nx, ny), dtype=np.int64)
     ii, jj = np.nonzero(wing)
     index[ii, jj] = np.arange(ii.size)
-    quads = []
+    cells = []
     for i in range(nx - 1):
+        if ny == 1:
+            c = index[i, 0], index[i + 1, 0]
+            if min(c) >= 0:
+                cells.append(c)
         for j in range(ny - 1):
             c = index[i, j], index[i + 1, j], index[i + 1, j + 1], index[i, j + 1]
             if min(c) >= 0:
-                quads.append(c)
-    return np.asarray(quads, dtype=np.int64).reshape(-1, 4), ii, jj
+                cells.append(c)
+    return np.asarray(cells, dtype=np.int64).reshape(-1, 2 if ny == 1 else 4), ii, jj
 
 
 class VTKWriter:
@@ -75,19 +83,36 @@ class VTKWriter:
     file, and the ``.pvd`` after each snapshot, written whole: a run killed between two
     snapshots leaves every earlier one readable)."""
 
-    def __init__(self, out, case, grid):
+    def __init__(self, out, case, grid, resume_until: float | None = None):
         self.dir = Path(out) / "vtk"
         self.dir.mkdir(parents=True, exist_ok=True)
         self.case, self.grid = case, grid
         self.scale = length_unit_per_chord(case)
         self.count = 0
         self.entries = []     # (time, file names)
+        if resume_until is not None:
+            self._resume(resume_until)
+
+    def _resume(self, until: float) -> None:
+        """Take up the series of ``run.pvd`` to time ``until`` (a restart's checkpoint):
+        the snapshots after it belong to the steps the restart takes again."""
+        import xml.etree.ElementTree as ET
+        pvd = self.dir / "run.pvd"
+        if not pvd.exists():
+            return
+        by_time = {}
+        for d in ET.parse(pvd).getroot().iter("DataSet"):
+            by_time.setdefault(float(d.get("timestep")), []).append(d.get("file"))
+        self.entries = [(t, names) for t, names in sorted(by_time.items())
+                        if t <= until * (1.0 + 1e-12)]
+        self.count = len(self.entries)
 
     # ------------------------------------------------------------ one snapshot
     def snapshot(self, solver, time: float, deflection=None, unsteady: bool = False) -> list:
         """Write the field, the wing and the body of ``solver``'s current state; returns
-        the paths written. ``deflection``: (nx, ny) modal deflection in chords."""
-        gridToVTK, unstructuredGridToVTK, _, VtkQuad = _pyevtk()
+        the paths written. ``deflection``: (nx, ny) in chords; default the solver's own
+        motion, sum q_i h_i of its shapes and current q (a prescribed motion's, or zero)."""
+        gridToVTK, unstructuredGridToVTK, _, VtkQuad, VtkLine = _pyevtk()
         g, s, n = self.grid, self.scale, self.count
         phi = solver.phi.numpy().astype(float)
         phi_t = solver.phi_t() if unsteady else None
@@ -96,19 +121,21 @@ class VTKWriter:
                                                               for a in (X, Y, Z)),
                              pointData={k: np.ascontiguousarray(v) for k, v in data.items()})]
         if g.wing_mask.any():
-            quads, ii, jj = wing_quads(g)
+            cells, ii, jj = wing_cells(g)
             cpu, cpl = solver.surface_cp()
-            h = np.zeros(g.wing_mask.shape) if deflection is None else np.asarray(deflection)
+            h = np.asarray(deflection) if deflection is not None else np.tensordot(
+                solver.q.numpy(), solver.shape_h.numpy(), axes=1)
             m = ii.size
             x = np.r_[g.x[ii, jj], g.x[ii, jj]] * s
             y = np.r_[g.y[jj], g.y[jj]] * s
             z = np.r_[h[ii, jj], h[ii, jj]] * s
-            conn = np.r_[quads, quads + m].ravel()
-            k = len(quads) * 2
+            conn = np.r_[cells, cells + m].ravel()
+            k, corners = len(cells) * 2, cells.shape[1]
             written.append(unstructuredGridToVTK(
                 str(self.dir / f"wing_{n:05d}"), x, y, z, connectivity=conn,
-                offsets=4 * np.arange(1, k + 1, dtype=np.int64),
-                cell_types=np.full(k, VtkQuad.tid, dtype=np.uint8),
+                offsets=corners * np.arange(1, k + 1, dtype=np.int64),
+                cell_types=np.full(k, VtkQuad.tid if corners == 4 else VtkLine.tid,
+                                   dtype=np.uint8),
                 pointData={"cp": np.r_[cpu[ii, jj], cpl[ii, jj]],
                            "deflection": np.r_[h[ii, jj], h[ii, jj]] * s,
                            "side": np.r_[np.ones(m), -np.ones(m)]}))
@@ -120,7 +147,7 @@ class VTKWriter:
         return written
 
     def _body(self, solver, n, unsteady):
-        _, unstructuredGridToVTK, _, VtkQuad = _pyevtk()
+        _, unstructuredGridToVTK, _, VtkQuad, _ = _pyevtk()
         bs = solver.body_surface(unsteady=unsteady)
         ang = np.linspace(-180.0, 180.0, BODY_GENERATORS, endpoint=False)
         cp = bs.cp_map(ang)                                   # (n_angles, nx)
@@ -143,7 +170,7 @@ class VTKWriter:
             pointData={"cp": np.ascontiguousarray(cp[:, ok].ravel())})
 
     def _write_pvd(self):
-        _, _, VtkGroup, _ = _pyevtk()
+        _, _, VtkGroup, _, _ = _pyevtk()
         tmp = self.dir / "run.tmp"
         group = VtkGroup(str(tmp))
         for t, names in self.entries:

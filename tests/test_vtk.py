@@ -102,32 +102,87 @@ def test_forced_run_writes_a_time_series(tmp_path):
     assert all((tmp_path / "vtk" / f).exists() for f in files)
     dtau = 2 * np.pi / case.motion.reduced_frequency / 12
     assert times == pytest.approx([0.0, 5 * dtau, 10 * dtau, 12 * dtau], rel=1e-9)
+    # the wing drawn where the motion has it: pitch A sin(k tau) about the pitch axis
+    # (nose up: the leading edge up), h = -(x - x_p) alpha, in the case's length unit
+    wing = meshio.read(tmp_path / "vtk" / "wing_00001.vtu")
+    alpha = np.radians(case.motion.amplitude) * np.sin(case.motion.reduced_frequency * 5 * dtau)
+    x = wing.points[:, 0] / case.wing.chord_length
+    ref = -(x - case.motion.pitch_axis) * alpha * case.wing.chord_length
+    assert abs(alpha) > 1e-3
+    np.testing.assert_allclose(wing.point_data["deflection"].ravel(), ref, rtol=1e-9,
+                               atol=1e-12)
 
 
-def test_aeroelastic_run_writes_the_deflection(tmp_path):
-    """The coupled run's snapshots carry the modal deflection sum q_i h_i of the step."""
-    from aerowarp.problems import plate_wing
-    case = plate_wing("full", "symmetric", steps=20)
-    case = dataclasses.replace(case, output=dataclasses.replace(
-        case.output, vtk=True, vtk_every=10, figures=False, checkpoint_every=0))
-    run_case(case, tmp_path, progress=False)
-    pvd = ET.parse(tmp_path / "vtk" / "run.pvd").getroot()
-    wings = [d.get("file") for d in pvd.iter("DataSet") if d.get("file").startswith("wing")]
-    assert wings == ["wing_00000.vtu", "wing_00001.vtu", "wing_00002.vtu"]   # steady, 10, 20
-    h0 = meshio.read(tmp_path / "vtk" / wings[0]).point_data["deflection"]
-    h2 = meshio.read(tmp_path / "vtk" / wings[2]).point_data["deflection"]
-    assert np.abs(h0).max() == 0.0 and np.abs(h2).max() > 0.0
-    # the last snapshot's deflection is sum q_i h_i of the record's last q (h_i the mode
-    # shapes on the cut, in the case's length unit)
-    import csv
-
+def _deflection(case, q):
+    """sum q_i h_i on the wing points (h_i the mode shapes on the cut), case length unit."""
     from aerowarp.aeroelastic import from_case
-    rows = list(csv.DictReader(open(tmp_path / "history.csv")))
-    q_last = np.array([float(rows[-1]["q1"]), float(rows[-1]["q2"])])
     grid = build_grid(case)
     s = FlowSolver(case, grid)
     from_case(case, s)
-    h = np.tensordot(q_last, s.shape_h.numpy()[:2], axes=1) * case.wing.chord_length
+    h = np.tensordot(np.asarray(q), s.shape_h.numpy()[:len(q)], axes=1) * case.wing.chord_length
     ii, jj = np.nonzero(grid.wing_mask)
-    np.testing.assert_allclose(h2.ravel()[:ii.size], h[ii, jj], rtol=1e-6,
-                               atol=1e-9 * np.abs(h).max())
+    return h[ii, jj]
+
+
+def _series(out):
+    pvd = ET.parse(out / "vtk" / "run.pvd").getroot()
+    return [(float(d.get("timestep")), d.get("file")) for d in pvd.iter("DataSet")
+            if d.get("file").startswith("wing")]
+
+
+def _plate_case(**output):
+    from aerowarp.problems import plate_wing
+    case = plate_wing("full", "symmetric", steps=20)
+    return dataclasses.replace(case, output=dataclasses.replace(
+        case.output, vtk=True, vtk_every=10, figures=False, **output))
+
+
+def test_aeroelastic_run_writes_the_deflection(tmp_path):
+    """The coupled run's series starts at its start (the structure at initial_q) and its
+    snapshots carry the modal deflection sum q_i h_i of their step."""
+    import csv
+    case = _plate_case(checkpoint_every=0)
+    run_case(case, tmp_path, progress=False)
+    wings = [f for _, f in _series(tmp_path)]
+    assert wings == ["wing_00000.vtu", "wing_00001.vtu", "wing_00002.vtu"]   # start, 10, 20
+    rows = list(csv.DictReader(open(tmp_path / "history.csv")))
+    for name, row in ((wings[0], rows[0]), (wings[2], rows[-1])):
+        h = meshio.read(tmp_path / "vtk" / name).point_data["deflection"].ravel()
+        ref = _deflection(case, [float(row["q1"]), float(row["q2"])])
+        assert np.abs(ref).max() > 0.0
+        np.testing.assert_allclose(h[:ref.size], ref, rtol=1e-6, atol=1e-9 * np.abs(ref).max())
+
+
+def test_a_restart_continues_the_vtk_series(tmp_path):
+    """Stopped after 15 steps (checkpoint there), then restarted: the series is the
+    uninterrupted run's, start, 10, 20, each snapshot once, in order."""
+    case = _plate_case(checkpoint_every=5)
+    whole = tmp_path / "whole"
+    run_case(case, whole, progress=False)
+    cut = tmp_path / "cut"
+    run_case(case, cut, progress=False, stop_after=15)
+    assert [f for _, f in _series(cut)] == ["wing_00000.vtu", "wing_00001.vtu"]
+    run_case(case, cut, progress=False, restart=str(cut / "checkpoint.npz"))
+    a, b = _series(whole), _series(cut)
+    assert [f for _, f in b] == [f for _, f in a]
+    np.testing.assert_allclose([t for t, _ in b], [t for t, _ in a], rtol=1e-12)
+    last = meshio.read(cut / "vtk" / b[-1][1]).point_data["deflection"]
+    ref = meshio.read(whole / "vtk" / a[-1][1]).point_data["deflection"]
+    np.testing.assert_array_equal(last, ref)
+
+
+def test_a_2d_section_is_a_line_of_segments(tmp_path):
+    """One station: the wing file holds segments along the chord, each side's Cp."""
+    from aerowarp.problems import airfoil_2d
+    case = airfoil_2d(0.5, "parabolic_arc", 0.06, points=16, coefficients="ames", far=4.0)
+    grid = build_grid(case)
+    s = FlowSolver(case, grid)
+    s.steady(300, 1e-8)
+    VTKWriter(tmp_path, case, grid).snapshot(s, 0.0)
+    wing = meshio.read(tmp_path / "vtk" / "wing_00000.vtu")
+    n = int(grid.wing_mask.sum())
+    assert wing.cells_dict["line"].shape == (2 * (n - 1), 2)
+    cpu, _ = s.surface_cp()
+    up = wing.point_data["side"].ravel() > 0
+    np.testing.assert_allclose(wing.point_data["cp"].ravel()[up], cpu[grid.wing_mask],
+                               rtol=1e-15)
