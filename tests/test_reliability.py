@@ -13,8 +13,8 @@ from test_interrupt import _case_file, _cli, stop_by_signal, wait_for_checkpoint
 
 def test_sigkill_leaves_whole_files_and_a_checkpoint_that_restarts(tmp_path):
     """SIGKILL between two checkpoints (every 20 steps): every file the run had finished
-    opens whole, the checkpoint is at most 20 steps behind the history.csv written with
-    it, and `--restart` finishes the run with the uninterrupted run's history."""
+    opens whole, history.csv at the checkpoint's step or one checkpoint before it, and
+    `--restart` finishes the run with the uninterrupted run's history."""
     case = _case_file(tmp_path)
     whole = _cli("run", str(case), "--out", str(tmp_path / "whole"), "--quiet")
     assert whole.wait(timeout=300) == 0, whole.stderr.read()
@@ -34,7 +34,9 @@ def test_sigkill_leaves_whole_files_and_a_checkpoint_that_restarts(tmp_path):
         assert np.all(np.isfinite(d["history_q"]))
     assert done % 20 == 0 and 40 <= done < 600
     rows = (out / "history.csv").read_text().splitlines()
-    assert len(rows) - 2 >= done            # the history at the checkpoint or later
+    # the readable history is written right after each checkpoint: it stands at the
+    # checkpoint's step, or at the one before when the kill fell between the two writes
+    assert len(rows) - 2 in (done, done - 20), (len(rows) - 2, done)
     for name in ("summary.json", "final_state.npz", "surface.npz"):   # the steady stage's
         assert (out / name).stat().st_size > 0
     with np.load(out / "final_state.npz") as d:
