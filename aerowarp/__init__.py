@@ -10,6 +10,7 @@ The names a script needs (``import aerowarp as aw``)::
     ae, structure, free = aw.coupled_solver(case, flow)      # the aeroelastic stepper
     sweep = aw.flutter_sweep(case, "speed_index", [0.4, 0.5, 0.6], refine=2)
     modes = aw.plate_modes(aw.PlatePanel(...), 6, 10, 5)     # a ModalModel
+    modes = aw.read_nastran_modes("wing.op2", mode_numbers=[1, 2, 3])   # SOL 103 modes
     aw.identify_response(t, q)                               # damping of a record
     aw.run_case(case, "out/")                                # what `aerowarp run` does
 
@@ -23,11 +24,12 @@ from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .grid import Grid, GridError, build_grid  # noqa: E402
 from .structure.modal import ModalModel, ModalModelError  # noqa: E402
 from .structure.plate import Isotropic, Orthotropic, PlatePanel, PointMass, plate_modes  # noqa: E402
+from .structure.nastran import read_nastran_modes  # noqa: E402  (pyNastran imported on use)
 from .analysis.damping import identify_response  # noqa: E402
 
 __all__ = ["Case", "CaseError", "load_case", "parse_case", "Grid", "GridError", "build_grid",
            "ModalModel", "ModalModelError", "PlatePanel", "Isotropic", "Orthotropic",
-           "PointMass", "plate_modes", "identify_response",
+           "PointMass", "plate_modes", "read_nastran_modes", "identify_response",
            "FlowSolver", "AeroelasticSolver", "coupled_solver", "run_forced_motion",
            "flutter_sweep", "run_case", "DeviceError", "resolve_device", "__version__"]
 

@@ -391,15 +391,24 @@ MASS_UNITS = ("",) + tuple(units.MASS_UNITS)
 @dataclass(frozen=True, kw_only=True)
 class Structure:
     """[structure]: the modal model and its coupling to the flow."""
-    source: str = param("none", doc="Where the modes come from: a mode 'file', a 'plate' "
-                        "model, or a 2-D typical 'section' ([structure.section]).",
-                        choices=("none", "file", "plate", "section"))
-    modes_file: str = param("", doc="Mode file (NPZ, CSV or Tecplot), relative to the case file; "
-                            "its lengths in the planform's unit.")
+    source: str = param("none", doc="Where the modes come from: a mode 'file', a Nastran "
+                        "SOL 103 OP2 file ('nastran', through pyNastran: pip install "
+                        "'aerowarp[nastran]'), a 'plate' model, or a 2-D typical 'section' "
+                        "([structure.section]).",
+                        choices=("none", "file", "nastran", "plate", "section"))
+    modes_file: str = param("", doc="Mode file (NPZ, CSV or Tecplot; OP2 for source = "
+                            "'nastran'), relative to the case file; its lengths in the "
+                            "planform's unit.")
+    geometry_file: str = param("", doc="Nastran bulk data (.bdf, .dat) with the GRID points of "
+                               "an OP2 file that holds none (source = 'nastran'; PARAM,POST,-1 "
+                               "writes them into the OP2).")
+    mode_numbers: list = param([], doc="Modes kept, by their number in the file (1 = the "
+                               "first); given, they replace n_modes.", kind="ints")
     frequencies: list = param([], unit="rad/s", doc="Natural frequencies, for a Tecplot file "
                               "(which has none).", kind="floats")
-    generalized_masses: list = param([], doc="Generalized masses, for a Tecplot file.",
-                                     kind="floats")
+    generalized_masses: list = param([], doc="Generalized masses, for a Tecplot file or an OP2 "
+                                     "file without its eigenvalue table (LAMA): 1 each for "
+                                     "Nastran's default mass normalisation.", kind="floats")
     symmetry: str = param("symmetric", doc="Full-span modes from one panel's: 'symmetric', "
                           "'antisymmetric', or 'asymmetric' (two independent panels, "
                           "source = 'plate').",
@@ -431,9 +440,38 @@ class Structure:
     section: Section | None = section(Section, doc="Typical section (source = 'section').",
                                       optional=True)
 
+    @property
+    def modes_kept(self) -> int:
+        """How many modes the model keeps: the mode numbers given, else n_modes."""
+        return len(self.mode_numbers) if self.mode_numbers else self.n_modes
+
     def check(self, where: str, fail) -> None:
-        if self.source == "file" and not self.modes_file:
-            fail(f"{where}.modes_file", self.modes_file, "is required when source = 'file'")
+        if self.source in ("file", "nastran") and not self.modes_file:
+            fail(f"{where}.modes_file", self.modes_file,
+                 f"is required when source = '{self.source}'")
+        if self.source == "nastran":
+            if not self.modes_file.lower().endswith(".op2"):
+                fail(f"{where}.modes_file", self.modes_file, "source = 'nastran' reads a "
+                     "Nastran OP2 file (.op2)")
+            if not self.mass_unit:
+                fail(f"{where}.mass_unit", self.mass_unit, "a Nastran file does not say its "
+                     "units: give the mass unit of its generalized masses, one of "
+                     + ", ".join(repr(u) for u in MASS_UNITS if u))
+            if self.frequencies:
+                fail(f"{where}.frequencies", self.frequencies, "an OP2 file carries its own "
+                     "frequencies (its eigenvalues); remove the key")
+        elif self.source == "file" and self.modes_file.lower().endswith(".op2"):
+            fail(f"{where}.source", self.source, "an OP2 file is read with source = 'nastran'")
+        if self.geometry_file and self.source != "nastran":
+            fail(f"{where}.geometry_file", self.geometry_file, "is read only with source = "
+                 "'nastran'")
+        if self.mode_numbers:
+            if self.source not in ("file", "nastran"):
+                fail(f"{where}.mode_numbers", self.mode_numbers, "select the modes of a mode "
+                     "file (source = 'file' or 'nastran')")
+            if min(self.mode_numbers) < 1 or len(set(self.mode_numbers)) != len(self.mode_numbers):
+                fail(f"{where}.mode_numbers", self.mode_numbers, "must be distinct mode numbers "
+                     ">= 1")
         if self.source == "plate" and self.plate is None:
             fail(f"{where}.source", self.source, "needs a [structure.plate] section")
         if self.source == "section" and self.section is None:
@@ -519,14 +557,14 @@ def _allowed(meta, typ) -> str:
     if meta.get("high") is not None:
         parts.append(("<" if meta["high_open"] else "<=") + f" {meta['high']:g}")
     kind = {"float": "a number", "int": "an integer", "str": "a string", "bool": "true or false",
-            "floats": "a list of numbers"}[typ]
+            "floats": "a list of numbers", "ints": "a list of integers"}[typ]
     return kind + (" " + " and ".join(parts) if parts else "")
 
 
 def _type_name(f) -> str:
     meta = f.metadata
-    if meta.get("kind") == "floats":
-        return "floats"
+    if meta.get("kind") in ("floats", "ints"):
+        return meta["kind"]
     t = f.type if isinstance(f.type, str) else f.type.__name__
     return t.split("|")[0].strip()
 
@@ -562,6 +600,8 @@ def _build(cls, table: dict, where: str, fail):
             "bool": isinstance(v, bool),
             "floats": isinstance(v, list) and all(isinstance(x, (int, float))
                                                   and not isinstance(x, bool) for x in v),
+            "ints": isinstance(v, list) and all(isinstance(x, int) and not isinstance(x, bool)
+                                                for x in v),
         }[typ]
         if not ok:
             fail(key, v, "wrong type; must be " + _allowed(meta, typ))
@@ -713,7 +753,7 @@ def _check_free_stream(case: Case, fail) -> None:
     if case.grid.span == "half" and st.source != "none" and st.symmetry != "symmetric":
         fail("structure.symmetry", st.symmetry, "a half-span grid carries symmetric modes only; "
              "use grid.span = 'full' for antisymmetric or asymmetric modes")
-    n = 2 if st.source == "section" else st.n_modes
+    n = 2 if st.source == "section" else st.modes_kept
     for key in ("initial_q", "initial_q_dot", "damping_ratios"):
         v = getattr(st, key)
         if v and len(v) != n:

@@ -266,7 +266,7 @@ def _start_from(case, solver, steady: dict):
     """The solver at the steady state, its motion arrays sized for this structure (the
     steady file holds q0 for a held start); returns the case without checkpoints (a
     sweep's response keeps no files)."""
-    n = 2 if case.structure.source == "section" else case.structure.n_modes
+    n = 2 if case.structure.source == "section" else case.structure.modes_kept
     shape = solver.shape[:2]
     solver.set_motion_shapes(np.zeros((n,) + shape), np.zeros((n,) + shape))
     if np.shape(steady["q"]) != (n,):   # an impulsive start's steady flow: q sized otherwise

@@ -112,9 +112,9 @@ def _mode_shape(case, grid, mode: int):
     """(h / c, dh/dx) of mode ``mode`` (1-based) of the case's modal model on the cut."""
     from .aeroelastic import mode_shapes_on_grid
     from .structure.from_case import model_length_per_chord, modal_model_from_case
-    if case.structure.source not in ("file", "plate"):
+    if case.structure.source not in ("file", "nastran", "plate"):
         raise RunError(f"{case.path}: motion.kind = 'mode' needs a modal model "
-                       "([structure] source = 'file' or 'plate')")
+                       "([structure] source = 'file', 'nastran' or 'plate')")
     model = modal_model_from_case(case)
     if mode > model.n_modes:
         raise RunError(f"{case.path}: motion.mode = {mode}: the model has {model.n_modes} "

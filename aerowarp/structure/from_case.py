@@ -45,7 +45,7 @@ def modal_model_from_case(case) -> ModalModel:
     if st.source == "section":
         raise ModalModelError(f"{case.path}: structure.source = 'section' is a typical section, "
                               "not a modal model")
-    model = _from_file(case) if st.source == "file" else _from_plate(case)
+    model = {"file": _from_file, "nastran": _from_nastran, "plate": _from_plate}[st.source](case)
     model = model.with_damping(np.array(st.damping_ratios) if st.damping_ratios else
                                np.full(model.n_modes, st.damping_ratio))
     if st.initial_q and len(st.initial_q) > model.n_modes:
@@ -55,6 +55,12 @@ def modal_model_from_case(case) -> ModalModel:
 
 
 def _select(case, model: ModalModel) -> ModalModel:
+    numbers = case.structure.mode_numbers
+    if numbers:
+        if max(numbers) > model.n_modes:
+            raise ModalModelError(f"{case.path}: structure.mode_numbers = {numbers}: the file "
+                                  f"has {model.n_modes} modes")
+        return model.select([m - 1 for m in numbers])
     n = case.structure.n_modes
     if model.n_modes < n:
         raise ModalModelError(f"{case.path}: structure.n_modes = {n}, but the model has only "
@@ -83,6 +89,28 @@ def _from_file(case) -> ModalModel:
         raise ModalModelError(f"{case.path}: structure.modes_file = {st.modes_file!r}: "
                               f"{msg}") from None
     model = _select(case, loaded)
+    check_on_planform(case, model)
+    if all(s == "panel" for s in model.symmetry):
+        return full_span_modes(model, st.symmetry)
+    return model
+
+
+def _from_nastran(case) -> ModalModel:
+    from .nastran import read_nastran_modes
+    st = case.structure
+    base = Path(case.path).resolve().parent
+
+    def near(name):
+        return None if not name else Path(name) if Path(name).is_absolute() else base / name
+    try:
+        model = read_nastran_modes(near(st.modes_file), mode_numbers=st.mode_numbers or None,
+                                   n_modes=None if st.mode_numbers else st.n_modes,
+                                   geometry=near(st.geometry_file),
+                                   generalized_masses=st.generalized_masses or None,
+                                   mass_unit=st.mass_unit)
+    except ModalModelError as exc:     # name the case and the key that led here
+        raise ModalModelError(f"{case.path}: structure.modes_file = {st.modes_file!r}: "
+                              f"{exc}") from None
     check_on_planform(case, model)
     if all(s == "panel" for s in model.symmetry):
         return full_span_modes(model, st.symmetry)
