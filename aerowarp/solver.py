@@ -718,9 +718,8 @@ class FlowSolver:
 
     def end_step(self) -> None:
         """The close of a step: the sub-iteration log and the ``post`` hooks."""
-        s = self.state
         wp.launch(KT.log_subiterations_kernel, dim=1, inputs=[
-            s.counters, self.norms, self.subiteration_log], device=self.device)
+            self.state.counters, self.norms, self.subiteration_log], device=self.device)
         for launch in self._post_step:
             launch()
 

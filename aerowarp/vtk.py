@@ -92,6 +92,17 @@ class VTKWriter:
         self.entries = []     # (time, file names)
         if resume_until is not None:
             self._resume(resume_until)
+        self._remove_stale()
+
+    def _remove_stale(self) -> None:
+        """Remove an earlier run's snapshots from this one's number on (a fresh run: all
+        of them): a shorter run into the same folder would leave them beside its series."""
+        for f in self.dir.glob("*_[0-9][0-9][0-9][0-9][0-9].vt[su]"):
+            stem = f.stem.rsplit("_", 1)
+            if stem[0] in ("field", "wing", "body") and int(stem[1]) >= self.count:
+                f.unlink()
+        if self.count == 0:
+            (self.dir / "run.pvd").unlink(missing_ok=True)
 
     def _resume(self, until: float) -> None:
         """Take up the series of ``run.pvd`` to time ``until`` (a restart's checkpoint):

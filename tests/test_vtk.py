@@ -139,12 +139,19 @@ def _plate_case(**output):
 
 def test_aeroelastic_run_writes_the_deflection(tmp_path):
     """The coupled run's series starts at its start (the structure at initial_q) and its
-    snapshots carry the modal deflection sum q_i h_i of their step."""
+    snapshots carry the modal deflection sum q_i h_i of their step. The folder held a
+    longer earlier run's series: its snapshots past this run's are gone."""
     import csv
     case = _plate_case(checkpoint_every=0)
+    (tmp_path / "vtk").mkdir()
+    stale = [tmp_path / "vtk" / f for f in ("field_00007.vts", "wing_00007.vtu", "run.pvd")]
+    for f in stale:
+        f.write_text("an earlier run's")
     run_case(case, tmp_path, progress=False)
     wings = [f for _, f in _series(tmp_path)]
     assert wings == ["wing_00000.vtu", "wing_00001.vtu", "wing_00002.vtu"]   # start, 10, 20
+    assert not stale[0].exists() and not stale[1].exists()
+    assert sorted(f.name for f in (tmp_path / "vtk").glob("wing_*")) == wings
     rows = list(csv.DictReader(open(tmp_path / "history.csv")))
     for name, row in ((wings[0], rows[0]), (wings[2], rows[-1])):
         h = meshio.read(tmp_path / "vtk" / name).point_data["deflection"].ravel()
