@@ -11,6 +11,10 @@ Every time step (the paper's procedure, DESIGN.md section 3), in tau = t U / c:
    Q_i = sum (h_i/c) Delta Cp dA/c^2 and of CL, CM (one replayed graph);
 3. read Q, CL, CM back (n + 2 numbers) and correct the structure with P Q.
 
+With ``structure_on_device`` (the default for these two couplings) steps 1 and 3 are
+small matrix products in the flow step's own hooks (aerowarp.kernels.modal), so a
+whole coupled step is one replayed graph; the host looks in every CHUNK steps.
+
 ``coupling = "strong"`` repeats 2-3 inside the step: after each cycle of the pseudo-time
 sequence the forces are read, the structure re-solved for them and the tangency
 updated, until both the flow's correction and the change of q are below tolerance;
@@ -29,6 +33,7 @@ import warp as wp
 
 from . import loads as L
 from .flow import FreeStream
+from .kernels import modal as KM
 from .solver import NonFiniteFlowError
 from .structure.from_case import structure_from_case
 from .structure.integrator import LinearAcceleration
@@ -50,6 +55,9 @@ MIN_STEPS_PER_PERIOD = 40   # per period of the highest retained mode; fewer dra
 # A response whose surface slope passes this (radians) has left small-perturbation
 # theory: the march stops there (a diverging response, flutter or divergence).
 MAX_SLOPE = 0.5
+# Steps the device takes between two looks from the host (the records copied back, the
+# divergence and finite-force checks) when the structure steps on the device.
+CHUNK = 32
 
 
 class StepTooCoarseWarning(UserWarning):
@@ -160,12 +168,17 @@ class AeroelasticSolver:
     moment_axis   x (chords) of CM
     time_step   keyword arguments of :meth:`FlowSolver.set_time_step` (scheme,
                 subiterations, tolerance, max_subiterations)
+    structure_on_device  (predictor and lagged couplings) the structure's step as small
+                matrix products inside the captured flow step (aerowarp.kernels.modal),
+                so that a whole coupled step is one graph and the host looks in every
+                CHUNK steps; False: the NumPy integrator between two flow steps (the
+                strong coupling always). The two agree to round-off.
     """
 
     def __init__(self, flow, equations, shapes, dt: float, q0=None, q_dot0=None,
                  coupling: str = "predictor", force_factor: float = 1.0,
                  moment_axis: float = 0.25, time_step=None, coupling_tolerance: float = 1e-6,
-                 start: str = "impulsive"):
+                 start: str = "impulsive", structure_on_device: bool = True):
         if coupling not in COUPLINGS:
             raise ValueError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
         if start not in STARTS:
@@ -214,6 +227,56 @@ class AeroelasticSolver:
                                              equations.force @ Q0, t0=flow.tau)
         self._stage(self.integrator.q, self.integrator.qdot)
         self.start = (Q0, CL0, CM0)
+        self.on_device = bool(structure_on_device) and coupling != "strong"
+        if self.on_device:
+            self._device_structure()
+
+    def _device_structure(self) -> None:
+        """The step matrices, the state and a CHUNK-row record on the device; the flow
+        step's hooks predict q (pre) and, after the loads, advance and record (post)."""
+        n, dev = self.n, self.flow.device
+        predict, advance, load = self.integrator.step_matrices(lagged=self.coupling == "lagged")
+        per_loads = np.zeros((3 * n, n + 2))
+        per_loads[:, :n] = load @ self.equations.force      # Q -> F: CL, CM columns zero
+        f64 = wp.float64
+        self._predict = wp.array(predict, dtype=f64, device=dev)
+        self._advance = wp.array(advance, dtype=f64, device=dev)
+        self._per_loads = wp.array(per_loads, dtype=f64, device=dev)
+        self._s = wp.zeros(3 * n, dtype=f64, device=dev)
+        self._s_new = wp.zeros(3 * n, dtype=f64, device=dev)
+        self._row = wp.zeros(1, dtype=wp.int32, device=dev)
+        self._rows = (wp.zeros((CHUNK, n), dtype=f64, device=dev),
+                      wp.zeros((CHUNK, n), dtype=f64, device=dev),
+                      wp.zeros((CHUNK, n + 2), dtype=f64, device=dev))
+        pinned = wp.get_device(dev).is_cuda
+        self._rows_host = tuple(wp.zeros(a.shape, dtype=f64, device="cpu", pinned=pinned)
+                                for a in self._rows)
+        self._s_host = wp.zeros(3 * n, dtype=f64, device="cpu", pinned=pinned)
+        self._rows_done = 0
+        self._push_state()
+        self.flow.set_step_hooks(pre=[self._launch_predict],
+                                 post=[self._launch_loads, self._launch_advance])
+
+    def _push_state(self) -> None:
+        """The NumPy integrator's state (q, q', q'') onto the device."""
+        integ = self.integrator
+        self._s_host.numpy()[:] = np.concatenate([integ.q, integ.qdot, integ.qddot])
+        wp.copy(self._s, self._s_host)
+        wp.synchronize_device(self.flow.device)
+
+    def _launch_predict(self) -> None:
+        st = self.flow.state
+        wp.launch(KM.modal_predict_kernel, dim=2 * self.n,
+                  inputs=[self._s, self._predict, st.q, st.q_dot], device=self.flow.device)
+
+    def _launch_advance(self) -> None:
+        dev, n = self.flow.device, self.n
+        wp.launch(KM.modal_advance_kernel, dim=3 * n, inputs=[
+            self._s, self._advance, self._per_loads, self._loads, self._s_new], device=dev)
+        wp.launch(KM.copy_state_kernel, dim=3 * n, inputs=[self._s_new, self._s], device=dev)
+        wp.launch(KM.modal_record_kernel, dim=n + 2, inputs=[
+            self._s, self._loads, self._row, *self._rows], device=dev)
+        wp.launch(KM.next_row_kernel, dim=1, inputs=[self._row], device=dev)
 
     # ------------------------------------------------------------ checks
     def steps_per_period(self) -> float:
@@ -269,6 +332,9 @@ class AeroelasticSolver:
     # ------------------------------------------------------------ stepping
     def step(self):
         """One coupled time step; returns (Q, CL, CM) at the new time."""
+        if self.on_device:
+            self.launch_chunk(1)
+            return self.finish_chunk(1)[1]
         if self.coupling == "strong":
             integ = self.integrator
             self._stage(*integ.predict())
@@ -297,6 +363,67 @@ class AeroelasticSolver:
                                      f"{self.flow.tau:.6g}")
         self.integrator.correct(self.equations.force @ Q)
         return Q, CL, CM
+
+    def launch_chunk(self, steps: int) -> None:
+        """(structure on the device) Queue ``steps`` <= CHUNK whole coupled steps (each one
+        replayed graph) and the copies of their records and of the state to the host,
+        without waiting."""
+        if not 0 < steps <= CHUNK:
+            raise ValueError(f"a chunk is 1 to {CHUNK} steps, not {steps}")
+        for _ in range(steps):
+            self.flow.step()
+        for host, rows in zip(self._rows_host, self._rows):
+            wp.copy(host, rows)
+        wp.copy(self._s_host, self._s)
+
+    def finish_chunk(self, steps: int, history: "AeroelasticHistory | None" = None):
+        """Wait for a chunk, append its rows to ``history`` (None: keep none), bring the
+        NumPy integrator to its end. Returns (rows appended, the last row's (Q, CL, CM)):
+        the record ends at the row where the response diverged (``stopped`` says where);
+        a non-finite force raises NonFiniteFlowError after the finite rows before it."""
+        if wp.get_device(self.flow.device).is_cuda:
+            wp.synchronize_stream(wp.get_stream(self.flow.device))
+        q_rows, qd_rows, load_rows = (a.numpy() for a in self._rows_host)
+        n, integ = self.n, self.integrator
+        t = integ.time
+        appended, last, bad = 0, None, None
+        for j in range(steps):
+            r = (self._rows_done + j) % CHUNK
+            t = t + self.dt                 # as the integrator's clock: one dt at a time
+            Q = load_rows[r, :n].copy()
+            if not np.all(np.isfinite(Q)):
+                bad = t
+                break
+            last = (Q, float(load_rows[r, n]), float(load_rows[r, n + 1]))
+            appended += 1
+            if history is not None:
+                k = history.rows
+                history.tau[k] = t
+                history.q[k], history.q_dot[k], history.force[k] = q_rows[r], qd_rows[r], Q
+                history.CL[k], history.CM[k] = last[1], last[2]
+                history.rows = k + 1
+                if self._slope_exceeded(q_rows[r], t, k):
+                    break
+        self._rows_done += steps
+        s = self._s_host.numpy()
+        time = integ.time
+        for _ in range(steps):
+            time = time + self.dt
+        integ.set_state({"q": s[:n], "qdot": s[n:2 * n], "qddot": s[2 * n:],
+                         "time": time, "steps": integ.steps + steps})
+        if bad is not None:
+            raise NonFiniteFlowError(f"the generalized forces went non-finite at tau {bad:.6g}")
+        return appended, last
+
+    def _slope_exceeded(self, q, tau: float, row: int) -> bool:
+        slope = float(np.abs(q) @ self._slope_per_q)
+        if slope > MAX_SLOPE:
+            self.stopped = (f"the response diverged: at tau {tau:.5g} (step {row}) the surface "
+                            f"slope reached {slope:.3g} rad, beyond small-perturbation theory "
+                            f"(limit {MAX_SLOPE}); the march stopped there")
+            warnings.warn(self.stopped, stacklevel=4)
+            return True
+        return False
 
     def _strong_step(self):
         f, integ = self.flow, self.integrator
@@ -336,6 +463,8 @@ class AeroelasticSolver:
         self.flow.state.load_numpy({k[5:]: v for k, v in state.items() if k.startswith("flow_")})
         self.integrator.set_state({k[10:]: v for k, v in state.items()
                                    if k.startswith("structure_")})
+        if self.on_device:
+            self._push_state()
 
     # ------------------------------------------------------------ marching
     def record(self, history: AeroelasticHistory, loads=None) -> None:
@@ -351,21 +480,45 @@ class AeroelasticSolver:
     def diverged(self, history: AeroelasticHistory) -> bool:
         """True (and ``stopped`` says why) once the surface slope leaves small-perturbation
         theory: the march stops there."""
-        slope = float(np.abs(self.integrator.q) @ self._slope_per_q)
-        if slope > MAX_SLOPE:
-            self.stopped = (f"the response diverged: at tau {self.integrator.time:.5g} "
-                            f"(step {history.rows - 1}) the surface slope reached "
-                            f"{slope:.3g} rad, beyond small-perturbation theory (limit "
-                            f"{MAX_SLOPE}); the march stopped there")
-            warnings.warn(self.stopped, stacklevel=3)
-            return True
-        return False
+        return self._slope_exceeded(self.integrator.q, self.integrator.time, history.rows - 1)
+
+    def chunk_length(self, left: int, done: int, every: int = 0, step: int = 0,
+                     sync_every: int = 0) -> int:
+        """Steps of the next chunk: at most CHUNK and ``left``, ending on the multiples of
+        ``every`` (of ``done``, the steps of this march) and of ``sync_every`` (of ``step``,
+        the record's step) where the host needs the state (checkpoints, snapshots)."""
+        m = min(CHUNK, left)
+        if every:
+            m = min(m, every - done % every)
+        if sync_every:
+            m = min(m, sync_every - step % sync_every)
+        return m
 
     def march(self, steps: int, history: AeroelasticHistory, progress=None, checkpoint=None,
-              checkpoint_every: int = 0, stop=None) -> None:
+              checkpoint_every: int = 0, stop=None, sync_every: int = 0) -> None:
         """Take ``steps`` coupled steps, recording each. ``checkpoint(history)`` is called
-        every ``checkpoint_every`` steps and ``stop()`` (True: stop now) after every step;
-        ``progress(step)`` after every step."""
+        every ``checkpoint_every`` steps, ``progress(step)`` after every step and
+        ``stop()`` (True: stop now) after every step, or with the structure on the device
+        after every chunk of steps (which also end on the record's multiples of
+        ``sync_every``, where ``progress`` may look at the state)."""
+        if self.on_device:
+            k = 0
+            while k < steps:
+                m = self.chunk_length(steps - k, k, checkpoint_every, history.rows - 1,
+                                      sync_every)
+                self.launch_chunk(m)
+                got, _ = self.finish_chunk(m, history)
+                for j in range(got):
+                    if progress is not None:
+                        progress(k + j + 1)
+                k += got
+                if got < m or self.stopped:     # diverged
+                    return
+                if checkpoint is not None and checkpoint_every and k % checkpoint_every == 0:
+                    checkpoint(history)
+                if stop is not None and stop():
+                    return
+            return
         for k in range(1, steps + 1):
             loads = self.step()
             self.record(history, loads)
@@ -400,6 +553,28 @@ def march_together(members, steps, histories, streams=None, progress=None) -> li
         if m.coupling == "strong":
             raise ValueError("march_together: strong coupling waits on the structure within "
                              "a step; batch predictor or lagged couplings")
+    if all(m.on_device for m in members):     # every member a chunk of whole steps at once
+        while active:
+            chunk = {i: members[i].chunk_length(steps[i] - done[i], done[i]) for i in active}
+            for i in active:
+                with scope[i]():
+                    members[i].launch_chunk(chunk[i])
+            still = []
+            for i in active:
+                try:
+                    with scope[i]():
+                        got, _ = members[i].finish_chunk(chunk[i], histories[i])
+                except NonFiniteFlowError as exc:
+                    errors[i] = exc
+                    continue
+                done[i] += got
+                if got < chunk[i] or members[i].stopped or done[i] >= steps[i]:
+                    continue
+                still.append(i)
+            active = still
+            if progress is not None:
+                progress(min(done))
+        return errors
     while active:
         for i in active:
             with scope[i]():
@@ -481,7 +656,7 @@ def hold_initial_shape(case, flow, free=None) -> None:
     flow.update_tangency()
 
 
-def from_case(case, flow, free=None):
+def from_case(case, flow, free=None, structure_on_device: bool = True):
     """(AeroelasticSolver, CaseStructure, FreeStream) of an aeroelastic case on ``flow``
     (its state the start: the steady flow, held at the initial displacement for
     ``structure.start = "held"``); ``free`` overrides the case's free stream (sweeps)."""
@@ -497,7 +672,7 @@ def from_case(case, flow, free=None):
     factor = 2.0 if flow.grid.span == "half" else 1.0
     ae = AeroelasticSolver(flow, eq, shapes, dt, q0, v0, coupling=st.coupling,
                            force_factor=factor, moment_axis=axis, start=st.start,
-                           time_step=dict(scheme=tm.scheme, subiterations=tm.subiterations,
+                           structure_on_device=structure_on_device, time_step=dict(scheme=tm.scheme, subiterations=tm.subiterations,
                                           tolerance=tm.subiteration_tolerance,
                                           max_subiterations=tm.max_subiterations))
     ae.default_steps = tm.steps or int(math.ceil(AUTO_PERIODS * 2.0 * math.pi / (w_lo * dt)))

@@ -290,7 +290,8 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
                 ae.march(todo, history,
                          progress=lambda k: (bar.update(1) if bar else None, snap(step0 + k)),
                          checkpoint=checkpoint, checkpoint_every=every,
-                         stop=lambda: sig.caught is not None)
+                         stop=lambda: sig.caught is not None,
+                         sync_every=case.output.vtk_every if vtk is not None else 0)
             except NonFiniteFlowError as exc:
                 checkpoint(history)
                 raise RunError(f"{case.path}: {exc}; the history up to step {history.rows - 1} "

@@ -200,10 +200,14 @@ n_span = 8
 
 
 def aeroelastic_cost(devices, reps, subiterations: int = 12):
-    """ns per point of a coupled step and of the flow step, the same sub-iterations."""
+    """ns per point of a coupled step against the flow step, the same sub-iterations: the
+    structure stepped on the device (the whole coupled step one graph, the host looking
+    in every CHUNK steps, as march() runs it; and step() one at a time, a look each
+    step) and by the NumPy integrator between two flow steps (the baseline, 0.3.0's
+    step)."""
     import numpy as np
 
-    from aerowarp.aeroelastic import from_case
+    from aerowarp.aeroelastic import CHUNK, from_case
     text = case_text(1.0).replace("[flow]", "[flow]\nvelocity = 250.0\ndensity = 0.4")
     text = text.replace('span = "half"', 'span = "full"') + PLATE
     case = parse_case(text, "bench_aeroelastic.toml")
@@ -213,23 +217,37 @@ def aeroelastic_cost(devices, reps, subiterations: int = 12):
         print(f"\ndevice {dev}: {wp.get_device(dev).name}")
         print(f"paper grid, full span: {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = "
               f"{n:,} points, 5 plate modes, {subiterations} sub-iterations a step")
-        flow = FlowSolver(case, grid, device=dev)
-        flow.steady(max_iterations=60, tolerance=1e-30, check_every=60)
-        ae, cs, _ = from_case(case, flow)
+        coupled = {}
+        for on_device in (True, False):
+            flow = FlowSolver(case, grid, device=dev)
+            flow.steady(max_iterations=60, tolerance=1e-30, check_every=60)
+            ae, cs, _ = from_case(case, flow, structure_on_device=on_device)
+            flow.set_time_step(ae.dt, subiterations=subiterations)
+            coupled[on_device] = ae
         # the flow step alone: the same solver with the same shapes, no force hooks
         base = FlowSolver(case, grid, device=dev)
         base.steady(max_iterations=60, tolerance=1e-30, check_every=60)
         base.set_motion_shapes(np.asarray(flow.shape_h.numpy()), np.asarray(flow.shape_hx.numpy()))
-        for s in (flow, base):
-            s.set_time_step(ae.dt, subiterations=subiterations)
+        base.set_time_step(ae.dt, subiterations=subiterations)
+        dev_ae, host_ae = coupled[True], coupled[False]
+
+        def chunk():
+            dev_ae.launch_chunk(CHUNK)
+            dev_ae.finish_chunk(CHUNK)
         for _ in range(3):      # warm-up: launch, capture, replay
             base.step()
-            ae.step()
+            host_ae.step()
+            dev_ae.step()
         t_flow = best_time(base.step, reps, dev) / n * 1e9
-        t_ae = best_time(ae.step, reps, dev) / n * 1e9
-        print(f"  flow step (graph)       {t_flow:9.3f} ns/point")
-        print(f"  coupled step            {t_ae:9.3f} ns/point   ratio {t_ae / t_flow:.3f} "
-              "(budget 1.1)")
+        rows = [("coupled step, structure on the device, march (a look each "
+                 f"{CHUNK} steps)", best_time(chunk, reps, dev) / n * 1e9 / CHUNK),
+                ("coupled step, structure on the device, step() (a look each step)",
+                 best_time(dev_ae.step, reps, dev) / n * 1e9),
+                ("coupled step, NumPy structure between flow steps (baseline)",
+                 best_time(host_ae.step, reps, dev) / n * 1e9)]
+        print(f"  {'flow step (graph)':70s} {t_flow:9.3f} ns/point")
+        for name, t in rows:
+            print(f"  {name:70s} {t:9.3f} ns/point   ratio {t / t_flow:.3f} (budget 1.1)")
 
 
 def batch_cost(devices, sizes, reps, subiterations: int = 12, steps: int = 5):

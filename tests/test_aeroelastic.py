@@ -313,3 +313,67 @@ def test_strongly_coupled_step_agrees_with_the_predictor_near_flutter(tmp_path):
     assert abs(zeta["strong"] - zeta["predictor"]) < 2e-3
     assert subs["strong"] > subs["predictor"]
     assert abs(zeta["lagged"] - zeta["strong"]) > 2 * abs(zeta["predictor"] - zeta["strong"])
+
+
+@pytest.mark.parametrize("coupling", ["predictor", "lagged"])
+def test_the_structure_stepped_on_the_device_is_the_numpy_integrator(device, coupling):
+    """The whole coupled step as one graph (the structure's step as matrix products in
+    the flow step's hooks, the host looking in every CHUNK steps) against the NumPy
+    integrator between two flow steps: 70 steps of the plate wing (three chunks, the
+    last short), the same history to round-off; march() and step() alike."""
+    from aerowarp.aeroelastic import CHUNK, AeroelasticHistory, from_case
+    from aerowarp.grid import build_grid
+    from aerowarp.solver import FlowSolver
+    case = plate_wing("full", "symmetric", steps=70)
+    case = dataclasses.replace(case, structure=dataclasses.replace(case.structure,
+                                                                   coupling=coupling))
+    grid = build_grid(case)
+    runs = {}
+    for on_device in (True, False):
+        flow = FlowSolver(case, grid, device=device)
+        flow.steady()
+        ae, _, _ = from_case(case, flow, structure_on_device=on_device)
+        assert ae.on_device == on_device
+        h = AeroelasticHistory.empty(70, ae.n)
+        ae.record(h)
+        ae.march(60, h)
+        for _ in range(10):         # single steps: the history is the march's own record
+            Q, CL, CM = ae.step()
+            ae.record(h, (Q, CL, CM))
+        runs[on_device] = h.trimmed(), ae.integrator.get_state()
+    (a, sa), (b, sb) = runs[True], runs[False]
+    assert a.q.shape == b.q.shape == (71, 2) and 60 > 2 * CHUNK - 10
+    assert np.abs(b.q[-1]).max() > 0.1 * np.abs(b.q[0]).max()     # still moving
+    for key in ("tau", "q", "q_dot", "force", "CL", "CM"):
+        x, y = getattr(b, key), getattr(a, key)
+        np.testing.assert_allclose(y, x, rtol=1e-9, atol=1e-11 * np.abs(x).max(), err_msg=key)
+    for key in ("q", "qdot", "qddot"):
+        np.testing.assert_allclose(sa[key], sb[key], rtol=1e-9,
+                                   atol=1e-11 * np.abs(sb[key]).max(), err_msg=key)
+    assert sa["steps"] == sb["steps"] == 70 and sa["time"] == sb["time"]
+
+
+def test_a_diverging_response_stops_at_the_same_step_either_way():
+    """The section far above flutter (speed index 1.0, twice its flutter speed): with the
+    structure on the device the host sees the slope only every CHUNK steps, yet the
+    record stops at the same step, with the same message, as the NumPy path."""
+    from aerowarp.aeroelastic import AeroelasticHistory, from_case
+    from aerowarp.grid import build_grid
+    from aerowarp.solver import FlowSolver
+    case = typical_section(1.0, points=16, steps=600)
+    grid = build_grid(case)
+    out = {}
+    for on_device in (True, False):
+        flow = FlowSolver(case, grid)
+        flow.steady()
+        ae, _, _ = from_case(case, flow, structure_on_device=on_device)
+        h = AeroelasticHistory.empty(600, ae.n)
+        ae.record(h)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ae.march(600, h)
+        out[on_device] = h.trimmed(), ae.stopped
+    (a, why_a), (b, why_b) = out[True], out[False]
+    assert why_b is not None and why_a == why_b
+    assert 2 < b.q.shape[0] < 600 and a.q.shape == b.q.shape
+    np.testing.assert_allclose(a.q, b.q, rtol=1e-9, atol=1e-11 * np.abs(b.q).max())

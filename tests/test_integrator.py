@@ -203,3 +203,36 @@ def test_bad_arguments_are_refused():
         LinearAcceleration(1.0, 0.0, 1.0, 0.0)
     with pytest.raises(IntegratorError, match=r"G must be \(2, 2\)"):
         LinearAcceleration(np.eye(2), np.zeros((3, 3)), np.eye(2), 0.1)
+
+
+def test_step_matrices_are_the_step():
+    """The step as matrices (what a device applies inside the captured coupled step):
+    a damped, coupled 3-mode system under a random force, 300 steps, against
+    :meth:`correct` to round-off; one mode's ``advance`` has the eigenvalues of the
+    amplification matrix written from the method's three defining equations."""
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(3, 3))
+    M = A @ A.T + 3.0 * np.eye(3)
+    K = np.diag([4.0, 25.0, 60.0]) + 0.5 * (A + A.T)
+    G = 0.05 * np.diag([1.0, 2.0, 3.0]) + 0.01 * A
+    dt = 0.05
+    forces = rng.normal(size=(301, 3))
+    ref = LinearAcceleration(M, G, K, dt, q0=[0.1, -0.2, 0.05], qdot0=[0.0, 0.3, 0.0],
+                             F0=forces[0])
+    predict, advance, load = ref.step_matrices()
+    s = np.concatenate([ref.q, ref.qdot, ref.qddot])
+    for k in range(1, 301):
+        qp, vp = ref.predict()
+        np.testing.assert_allclose(predict @ s, np.concatenate([qp, vp]), rtol=1e-13,
+                                   atol=1e-13 * np.abs(s).max())
+        ref.correct(forces[k])
+        s = advance @ s + load @ forces[k]
+        np.testing.assert_allclose(s, np.concatenate([ref.q, ref.qdot, ref.qddot]),
+                                   rtol=1e-11, atol=1e-12 * np.abs(s).max())
+    lagged = ref.step_matrices(lagged=True)[0]
+    np.testing.assert_array_equal(lagged @ s, s[:6])
+    for w in (0.3, 1.0, 3.0):
+        _, adv, _ = LinearAcceleration(1.0, 0.0, w ** 2, 1.0).step_matrices()
+        got = np.sort_complex(np.linalg.eigvals(adv))
+        want = np.sort_complex(np.linalg.eigvals(amplification_matrix(w)))
+        np.testing.assert_allclose(got, want, atol=1e-12)

@@ -170,6 +170,28 @@ class LinearAcceleration:
         a_new = lu_solve(self._lu, force - self.G @ v_tilde - self.K @ q_tilde)
         return q_tilde + b * dt ** 2 * a_new, v_tilde + g * dt * a_new, a_new
 
+    def step_matrices(self, lagged: bool = False):
+        """The step as matrices on the state s = (q, q', q'') (3 n): ``predict`` (2 n x 3 n)
+        gives :meth:`predict`'s (q, q') (``lagged``: the current q, q'), and
+        s_{n+1} = ``advance`` s_n + ``load`` F_{n+1} is :meth:`correct` (``advance``
+        3 n x 3 n, ``load`` 3 n x n): the linear acceleration method is linear in the state
+        and the force. A device applies them inside a captured coupled step
+        (aerowarp.kernels.modal); they agree with :meth:`correct` to round-off."""
+        n, dt, b, g = self.n, self.dt, self.beta, self.gamma
+        eye, zero = np.eye(n), np.zeros((n, n))
+        lq = np.hstack([eye, dt * eye, (0.5 - b) * dt ** 2 * eye])       # q~ of s
+        lv = np.hstack([zero, eye, (1.0 - g) * dt * eye])               # v~ of s
+        a_force = lu_solve(self._lu, eye)                               # a_{n+1} per F
+        a_state = -a_force @ (self.G @ lv + self.K @ lq)                # a_{n+1} per s
+        advance = np.vstack([lq + b * dt ** 2 * a_state, lv + g * dt * a_state, a_state])
+        load = np.vstack([b * dt ** 2 * a_force, g * dt * a_force, a_force])
+        if lagged:
+            predict = np.hstack([np.eye(2 * n), np.zeros((2 * n, n))])
+        else:
+            predict = np.vstack([np.hstack([eye, dt * eye, 0.5 * dt ** 2 * eye]),
+                                 np.hstack([zero, eye, dt * eye])])
+        return predict, advance, load
+
     def correct(self, F_new) -> np.ndarray:
         """Advance to t + dt with the force F(t + dt); returns the new q."""
         self._q, self._qdot, self._qddot = self.trial(F_new)
