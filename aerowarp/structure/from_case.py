@@ -107,7 +107,7 @@ def _from_nastran(case) -> ModalModel:
                                    n_modes=None if st.mode_numbers else st.n_modes,
                                    geometry=near(st.geometry_file),
                                    generalized_masses=st.generalized_masses or None,
-                                   mass_unit=st.mass_unit)
+                                   mass_unit=st.mass_unit, length_unit="the planform's unit")
     except ModalModelError as exc:     # name the case and the key that led here
         raise ModalModelError(f"{case.path}: structure.modes_file = {st.modes_file!r}: "
                               f"{exc}") from None

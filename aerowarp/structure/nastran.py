@@ -148,7 +148,8 @@ def _symmetries(points, shapes, extent):
 
 
 def read_nastran_modes(path, *, mode_numbers=None, n_modes: int | None = None, geometry=None,
-                       generalized_masses=None, mass_unit: str = "") -> ModalModel:
+                       generalized_masses=None, mass_unit: str = "",
+                       length_unit: str = "the file's unit") -> ModalModel:
     """The normal modes of a Nastran OP2 file as a ModalModel in the file's units.
 
     mode_numbers        the modes kept, by their Nastran mode number; default the first
@@ -226,5 +227,5 @@ def read_nastran_modes(path, *, mode_numbers=None, n_modes: int | None = None, g
     points, shapes, slopes = _merge(points, shapes, slopes, extent)
     return ModalModel(frequencies=omega, generalized_masses=masses, points=points,
                       shapes=shapes, slopes=slopes, symmetry=_symmetries(points, shapes, extent),
-                      names=tuple(f"Nastran mode {m}" for m in kept), length_unit="",
+                      names=tuple(f"Nastran mode {m}" for m in kept), length_unit=length_unit,
                       mass_unit=mass_unit, source=str(path))
