@@ -332,15 +332,8 @@ class AeroelasticSolver:
     # ------------------------------------------------------------ stepping
     def step(self):
         """One coupled time step; returns (Q, CL, CM) at the new time."""
-        if self.on_device:
-            self.launch_chunk(1)
-            return self.finish_chunk(1)[1]
-        if self.coupling == "strong":
-            integ = self.integrator
-            self._stage(*integ.predict())
-            return self._strong_step()
-        self.launch_step()
-        return self.finish_step()
+        self.launch_chunk(1)
+        return self.finish_chunk(1)[1]
 
     def launch_step(self) -> None:
         """The first half of a (predictor or lagged) step, queued on the current stream
@@ -365,11 +358,16 @@ class AeroelasticSolver:
         return Q, CL, CM
 
     def launch_chunk(self, steps: int) -> None:
-        """(structure on the device) Queue ``steps`` <= CHUNK whole coupled steps (each one
-        replayed graph) and the copies of their records and of the state to the host,
-        without waiting."""
-        if not 0 < steps <= CHUNK:
-            raise ValueError(f"a chunk is 1 to {CHUNK} steps, not {steps}")
+        """Queue ``steps`` whole coupled steps without waiting: with the structure on the
+        device up to CHUNK (each one replayed graph) and the copies of their records and
+        of the state to the host; else one step's first half (:meth:`launch_step`; the
+        strong coupling's whole step waits for :meth:`finish_chunk`)."""
+        if not 0 < steps <= self.chunk_length(CHUNK, 0):
+            raise ValueError(f"a chunk is 1 to {self.chunk_length(CHUNK, 0)} steps, not {steps}")
+        if not self.on_device:
+            if self.coupling != "strong":
+                self.launch_step()
+            return
         for _ in range(steps):
             self.flow.step()
         for host, rows in zip(self._rows_host, self._rows):
@@ -381,6 +379,13 @@ class AeroelasticSolver:
         NumPy integrator to its end. Returns (rows appended, the last row's (Q, CL, CM)):
         the record ends at the row where the response diverged (``stopped`` says where);
         a non-finite force raises NonFiniteFlowError after the finite rows before it."""
+        if not self.on_device:
+            loads = self.finish_step() if self.coupling != "strong" else self._strong_step(
+                predicted=True)
+            if history is not None:
+                self.record(history, loads)
+                self.diverged(history)
+            return 1, loads
         if wp.get_device(self.flow.device).is_cuda:
             wp.synchronize_stream(wp.get_stream(self.flow.device))
         q_rows, qd_rows, load_rows = (a.numpy() for a in self._rows_host)
@@ -425,8 +430,10 @@ class AeroelasticSolver:
             return True
         return False
 
-    def _strong_step(self):
+    def _strong_step(self, predicted: bool = False):
         f, integ = self.flow, self.integrator
+        if predicted:
+            self._stage(*integ.predict())
         cycle = int(f.STEADY_COUNT)
         ts = f.time_step
         f.begin_step()
@@ -486,7 +493,10 @@ class AeroelasticSolver:
                      sync_every: int = 0) -> int:
         """Steps of the next chunk: at most CHUNK and ``left``, ending on the multiples of
         ``every`` (of ``done``, the steps of this march) and of ``sync_every`` (of ``step``,
-        the record's step) where the host needs the state (checkpoints, snapshots)."""
+        the record's step) where the host needs the state (checkpoints, snapshots); one
+        step with the structure on the host."""
+        if not self.on_device:
+            return 1
         m = min(CHUNK, left)
         if every:
             m = min(m, every - done % every)
@@ -501,31 +511,17 @@ class AeroelasticSolver:
         ``stop()`` (True: stop now) after every step, or with the structure on the device
         after every chunk of steps (which also end on the record's multiples of
         ``sync_every``, where ``progress`` may look at the state)."""
-        if self.on_device:
-            k = 0
-            while k < steps:
-                m = self.chunk_length(steps - k, k, checkpoint_every, history.rows - 1,
-                                      sync_every)
-                self.launch_chunk(m)
-                got, _ = self.finish_chunk(m, history)
-                for j in range(got):
-                    if progress is not None:
-                        progress(k + j + 1)
-                k += got
-                if got < m or self.stopped:     # diverged
-                    return
-                if checkpoint is not None and checkpoint_every and k % checkpoint_every == 0:
-                    checkpoint(history)
-                if stop is not None and stop():
-                    return
-            return
-        for k in range(1, steps + 1):
-            loads = self.step()
-            self.record(history, loads)
-            if self.diverged(history):
+        k = 0
+        while k < steps:
+            m = self.chunk_length(steps - k, k, checkpoint_every, history.rows - 1, sync_every)
+            self.launch_chunk(m)
+            got, _ = self.finish_chunk(m, history)
+            for j in range(got):
+                if progress is not None:
+                    progress(k + j + 1)
+            k += got
+            if got < m or self.stopped:     # diverged
                 return
-            if progress is not None:
-                progress(k)
             if checkpoint is not None and checkpoint_every and k % checkpoint_every == 0:
                 checkpoint(history)
             if stop is not None and stop():
@@ -553,43 +549,21 @@ def march_together(members, steps, histories, streams=None, progress=None) -> li
         if m.coupling == "strong":
             raise ValueError("march_together: strong coupling waits on the structure within "
                              "a step; batch predictor or lagged couplings")
-    if all(m.on_device for m in members):     # every member a chunk of whole steps at once
-        while active:
-            chunk = {i: members[i].chunk_length(steps[i] - done[i], done[i]) for i in active}
-            for i in active:
-                with scope[i]():
-                    members[i].launch_chunk(chunk[i])
-            still = []
-            for i in active:
-                try:
-                    with scope[i]():
-                        got, _ = members[i].finish_chunk(chunk[i], histories[i])
-                except NonFiniteFlowError as exc:
-                    errors[i] = exc
-                    continue
-                done[i] += got
-                if got < chunk[i] or members[i].stopped or done[i] >= steps[i]:
-                    continue
-                still.append(i)
-            active = still
-            if progress is not None:
-                progress(min(done))
-        return errors
-    while active:
+    while active:       # every member's chunk of steps queued before any is waited for
+        chunk = {i: members[i].chunk_length(steps[i] - done[i], done[i]) for i in active}
         for i in active:
             with scope[i]():
-                members[i].launch_step()
+                members[i].launch_chunk(chunk[i])
         still = []
         for i in active:
             try:
                 with scope[i]():
-                    loads = members[i].finish_step()
+                    got, _ = members[i].finish_chunk(chunk[i], histories[i])
             except NonFiniteFlowError as exc:
                 errors[i] = exc
                 continue
-            members[i].record(histories[i], loads)
-            done[i] += 1
-            if members[i].diverged(histories[i]) or done[i] >= steps[i]:
+            done[i] += got
+            if got < chunk[i] or members[i].stopped or done[i] >= steps[i]:
                 continue
             still.append(i)
         active = still
