@@ -448,6 +448,24 @@ class _Serial:
         pass
 
 
+def source_fingerprint() -> str:
+    """A hash of the aerowarp source this process runs (its .py files as imported here)."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(f.relative_to(root).as_posix().encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+_SOURCE = source_fingerprint()     # at import: the code this process loaded
+
+
+def _worker_source() -> str:
+    from . import __version__
+    return f"{__version__} {_SOURCE}"
+
+
 class _Dask:
     def __init__(self, jobs, scheduler, client=None):
         from dask.distributed import Client, LocalCluster
@@ -461,6 +479,23 @@ class _Dask:
             self.cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
                                         dashboard_address=":0")
             self.client = Client(self.cluster)
+        self._check_workers()
+
+    def _check_workers(self) -> None:
+        """Refuse workers that run other aerowarp code than this process: a case built here
+        would be read there by other classes (a cluster's machines on another release, or
+        the source edited since this process started)."""
+        here = _worker_source()
+        there = self.client.run(_worker_source)
+        other = {w: v for w, v in there.items() if v != here}
+        if other:
+            w, v = next(iter(other.items()))
+            self.close()
+            raise FlutterError(f"the Dask worker {w} runs aerowarp {v.split()[0]} (source "
+                               f"{v.split()[1]}), this process {here.split()[0]} (source "
+                               f"{here.split()[1]}): {len(other)} of {len(there)} workers differ; "
+                               "start the workers from the same installation (and restart a "
+                               "sweep after editing aerowarp)")
 
     def map(self, fn, *iterables):
         futures = self.client.map(fn, *iterables, pure=False)

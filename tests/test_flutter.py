@@ -39,7 +39,7 @@ def test_hodges_pierce_section_flutters_where_theodorsen_says(tmp_path):
     assert abs(last["damping_ratio"]) < 2e-3
 
 
-def test_parallel_sweep_equals_the_serial_one(tmp_path):
+def test_parallel_sweep_equals_the_serial_one(tmp_path, monkeypatch):
     """Two Mach numbers (two steady flows shared with the workers; they were once scattered
     under the same keys, so a response could start from the other Mach's flow)."""
     case = typical_section(0.45, points=16, steps=120)
@@ -62,6 +62,15 @@ def test_parallel_sweep_equals_the_serial_one(tmp_path):
     with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=":0") as cluster:
         c = flutter_sweep(case, "speed_index", values, machs=machs,
                           scheduler=cluster.scheduler_address, out_dir=tmp_path / "cluster",
+                          log=lambda *a: None)
+        # workers that run other aerowarp code (another release, or the source edited since
+        # this process imported it) are refused before any case goes to them
+        import aerowarp.flutter as F
+        monkeypatch.setattr(F, "_SOURCE", "0" * 16)
+        with pytest.raises(F.FlutterError, match="runs aerowarp .* this process .*source "
+                           "0000000000000000"):
+            flutter_sweep(case, "speed_index", values, machs=machs,
+                          scheduler=cluster.scheduler_address, out_dir=tmp_path / "other",
                           log=lambda *a: None)
     key = lambda p: (p["mach"], p["value"])   # noqa: E731
     assert [p["damping_ratio"] for p in sorted(c.points, key=key)] == \
