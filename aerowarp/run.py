@@ -172,7 +172,8 @@ def run_forced(case, solver, out, progress, vtk=None) -> ForcedResponse:
 
 
 class _Signals:
-    """SIGINT/SIGTERM set a flag (the march checkpoints and stops at the end of the step)."""
+    """SIGINT/SIGTERM set a flag (the march checkpoints and stops at the end of the step, or
+    of the chunk of at most CHUNK steps with the structure on the device)."""
 
     def __init__(self):
         self.caught = None
