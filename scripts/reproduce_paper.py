@@ -957,18 +957,19 @@ def minutes(seconds: float) -> str:
     return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
 
 
-# Measured costs the estimates rest on (their releases named): the full boundary's first
-# refinement and the loads on the 2-core CPU with 0.1.2; the whole study once on an H100
-# with 0.2.0 (docs/paper/results.json of that run); the fighter part on the CPU with 0.3.0.
-CPU_COSTS = ("On the 2-core CPU: with release 0.1.2 a response on the 92 x 50 x 50 grid "
-             "(841 steps, automatic sub-iterations) took 331 s with one other run on the "
-             "two cores and 411 to 665 s with two others, its steady march 106 s, the loads "
-             "5 to 11 minutes a Mach number (4.5 to 5 hours for the whole study); release "
-             "0.3.0's iteration is three times faster on the CPU (the lane march: "
-             "docs/flow-solver.md), and its fighter part took 12.9 minutes with two "
-             "workers (responses of 373 steps on 82 x 52 x 50 in 67 to 130 s), from which "
-             "the whole study would take about 2 hours on the two cores (estimated, not run "
-             "whole there).")
+# Measured costs: the whole study once on an H100 with 0.2.0 (docs/paper/results.json of
+# that run); the whole study on the 2-core CPU part by part (0.3.0 and the 0.4.0 tree; the
+# fighter part with 0.3.0 in the session before).
+CPU_COSTS = ("On the 2-core CPU with two workers the whole full study took 2.5 hours, "
+             "measured part by part: rae 10 s, cylinder 1.6 min, modes 2 s, loads 36.4 min, "
+             "boundary 85.2 min (51 responses, two at once), fighter 12.9 min (release 0.3.0), "
+             "store 13.7 min (releases 0.3.0 and 0.4.0; the machine also ran tests during "
+             "the loads and the boundary, so these are upper figures). It gave the H100 "
+             "run's numbers: the ten flutter dynamic pressures and the store's to 1.7e-11, "
+             "the loads to 5e-12. Release 0.1.2 took 4.5 to 5 hours (a response on the "
+             "92 x 50 x 50 grid 331 s with one other run on the two cores); 0.3.0's "
+             "iteration is three times faster on the CPU (the lane march: "
+             "docs/flow-solver.md).")
 GPU_WHOLE_RUN = ("The whole study ran once on one H100 (16-core host, 8 workers sharing the "
                  "GPU, release 0.2.0) in 5.5 minutes: rae 2 s, cylinder 2 s, modes 2 s, loads "
                  "36 s, boundary 3.7 min, fighter 36 s, store 32 s. Its fighter started from "
