@@ -253,6 +253,10 @@ class AeroelasticSolver:
                                 for a in self._rows)
         self._s_host = wp.zeros(3 * n, dtype=f64, device="cpu", pinned=pinned)
         self._rows_done = 0
+        # the state at the chunk's start: a chunk that ends early (a diverged response, a
+        # non-finite force) is replayed to its last kept row, so that the state, the
+        # checkpoint and the last snapshot are that row's
+        self._chunk_start = (self.flow.state.copy(), wp.clone(self._s), wp.clone(self._row))
         self._push_state()
         self.flow.set_step_hooks(pre=[self._launch_predict],
                                  post=[self._launch_loads, self._launch_advance])
@@ -368,17 +372,41 @@ class AeroelasticSolver:
             if self.coupling != "strong":
                 self.launch_step()
             return
+        flow_start, s_start, row_start = self._chunk_start
+        flow_start.assign(self.flow.state)
+        wp.copy(s_start, self._s)
+        wp.copy(row_start, self._row)
+        self._launch_steps(steps)
+
+    def _launch_steps(self, steps: int) -> None:
         for _ in range(steps):
             self.flow.step()
         for host, rows in zip(self._rows_host, self._rows):
             wp.copy(host, rows)
         wp.copy(self._s_host, self._s)
 
+    def _wait(self) -> None:
+        if wp.get_device(self.flow.device).is_cuda:
+            wp.synchronize_stream(wp.get_stream(self.flow.device))
+
+    def _replay(self, kept: int) -> None:
+        """Back to the chunk's start, then ``kept`` steps again (bit for bit the same)."""
+        flow_start, s_start, row_start = self._chunk_start
+        self.flow.state.assign(flow_start)
+        wp.copy(self._s, s_start)
+        wp.copy(self._row, row_start)
+        if kept:
+            self._launch_steps(kept)
+        else:
+            wp.copy(self._s_host, self._s)
+        self._wait()
+
     def finish_chunk(self, steps: int, history: "AeroelasticHistory | None" = None):
         """Wait for a chunk, append its rows to ``history`` (None: keep none), bring the
         NumPy integrator to its end. Returns (rows appended, the last row's (Q, CL, CM)):
         the record ends at the row where the response diverged (``stopped`` says where);
-        a non-finite force raises NonFiniteFlowError after the finite rows before it."""
+        a non-finite force raises NonFiniteFlowError after the finite rows before it.
+        Either way the flow and the structure are put back to the last row kept."""
         if not self.on_device:
             loads = self.finish_step() if self.coupling != "strong" else self._strong_step(
                 predicted=True)
@@ -386,8 +414,7 @@ class AeroelasticSolver:
                 self.record(history, loads)
                 self.diverged(history)
             return 1, loads
-        if wp.get_device(self.flow.device).is_cuda:
-            wp.synchronize_stream(wp.get_stream(self.flow.device))
+        self._wait()
         q_rows, qd_rows, load_rows = (a.numpy() for a in self._rows_host)
         n, integ = self.n, self.integrator
         t = integ.time
@@ -409,13 +436,15 @@ class AeroelasticSolver:
                 history.rows = k + 1
                 if self._slope_exceeded(q_rows[r], t, k):
                     break
-        self._rows_done += steps
+        if appended < steps:
+            self._replay(appended)
+        self._rows_done += appended
         s = self._s_host.numpy()
         time = integ.time
-        for _ in range(steps):
+        for _ in range(appended):
             time = time + self.dt
         integ.set_state({"q": s[:n], "qdot": s[n:2 * n], "qddot": s[2 * n:],
-                         "time": time, "steps": integ.steps + steps})
+                         "time": time, "steps": integ.steps + appended})
         if bad is not None:
             raise NonFiniteFlowError(f"the generalized forces went non-finite at tau {bad:.6g}")
         return appended, last
@@ -646,7 +675,8 @@ def from_case(case, flow, free=None, structure_on_device: bool = True):
     factor = 2.0 if flow.grid.span == "half" else 1.0
     ae = AeroelasticSolver(flow, eq, shapes, dt, q0, v0, coupling=st.coupling,
                            force_factor=factor, moment_axis=axis, start=st.start,
-                           structure_on_device=structure_on_device, time_step=dict(scheme=tm.scheme, subiterations=tm.subiterations,
+                           structure_on_device=structure_on_device,
+                           time_step=dict(scheme=tm.scheme, subiterations=tm.subiterations,
                                           tolerance=tm.subiteration_tolerance,
                                           max_subiterations=tm.max_subiterations))
     ae.default_steps = tm.steps or int(math.ceil(AUTO_PERIODS * 2.0 * math.pi / (w_lo * dt)))

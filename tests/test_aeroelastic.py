@@ -356,7 +356,9 @@ def test_the_structure_stepped_on_the_device_is_the_numpy_integrator(device, cou
 def test_a_diverging_response_stops_at_the_same_step_either_way():
     """The section far above flutter (speed index 1.0, twice its flutter speed): with the
     structure on the device the host sees the slope only every CHUNK steps, yet the
-    record stops at the same step, with the same message, as the NumPy path."""
+    record stops at the same step, with the same message, as the NumPy path, and the
+    state left (flow and structure: what the checkpoint and the last snapshot take) is
+    that step's, not the end of the chunk."""
     from aerowarp.aeroelastic import AeroelasticHistory, from_case
     from aerowarp.grid import build_grid
     from aerowarp.solver import FlowSolver
@@ -372,8 +374,16 @@ def test_a_diverging_response_stops_at_the_same_step_either_way():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             ae.march(600, h)
-        out[on_device] = h.trimmed(), ae.stopped
-    (a, why_a), (b, why_b) = out[True], out[False]
+        out[on_device] = (h.trimmed(), ae.stopped, ae.integrator.get_state(),
+                          flow.phi.numpy().copy(), flow.steps_taken)
+    (a, why_a, sa, pa, na), (b, why_b, sb, pb, nb) = out[True], out[False]
     assert why_b is not None and why_a == why_b
     assert 2 < b.q.shape[0] < 600 and a.q.shape == b.q.shape
+    assert (b.q.shape[0] - 1) % 32 != 0          # the stop falls inside a chunk
     np.testing.assert_allclose(a.q, b.q, rtol=1e-9, atol=1e-11 * np.abs(b.q).max())
+    assert na == nb == b.q.shape[0] - 1 and sa["steps"] == sb["steps"] == nb
+    assert sa["time"] == sb["time"] == b.tau[-1]
+    for key in ("q", "qdot", "qddot"):
+        np.testing.assert_allclose(sa[key], sb[key], rtol=1e-9,
+                                   atol=1e-11 * np.abs(sb[key]).max(), err_msg=key)
+    np.testing.assert_allclose(pa, pb, rtol=1e-9, atol=1e-11 * np.abs(pb).max())
