@@ -277,7 +277,7 @@ class AeroelasticSolver:
         dev, n = self.flow.device, self.n
         wp.launch(KM.modal_advance_kernel, dim=3 * n, inputs=[
             self._s, self._advance, self._per_loads, self._loads, self._s_new], device=dev)
-        wp.launch(KM.copy_state_kernel, dim=3 * n, inputs=[self._s_new, self._s], device=dev)
+        wp.copy(self._s, self._s_new)
         wp.launch(KM.modal_record_kernel, dim=n + 2, inputs=[
             self._s, self._loads, self._row, *self._rows], device=dev)
         wp.launch(KM.next_row_kernel, dim=1, inputs=[self._row], device=dev)

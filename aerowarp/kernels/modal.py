@@ -61,11 +61,5 @@ def modal_record_kernel(s: wp.array(dtype=f64), loads: wp.array(dtype=f64),
 
 
 @wp.kernel
-def copy_state_kernel(src: wp.array(dtype=f64), dst: wp.array(dtype=f64)):
-    i = wp.tid()
-    dst[i] = src[i]
-
-
-@wp.kernel
 def next_row_kernel(row: wp.array(dtype=wp.int32)):
     row[0] = row[0] + 1

@@ -70,50 +70,49 @@ def _select(case, model: ModalModel) -> ModalModel:
 
 def _from_file(case) -> ModalModel:
     st = case.structure
-    path = Path(st.modes_file)
-    if not path.is_absolute():
-        path = Path(case.path).resolve().parent / path
+    path = _near(case, st.modes_file)
     if not st.frequencies and path.resolve() == AGARD445_MODE_FILE.resolve():
-        model = _select(case, read_agard445_modes(path))  # its published facts attached
-        check_on_planform(case, model)
-        return full_span_modes(model, st.symmetry)
+        # its published facts attached
+        return _on_the_wing(case, _select(case, read_agard445_modes(path)))
     kw = {}
     if st.frequencies:
         kw["frequencies"] = st.frequencies
     if st.generalized_masses:
         kw["generalized_masses"] = st.generalized_masses
-    try:
-        loaded = load_modes(path, **kw)
-    except ModalModelError as exc:     # name the case and the key that led here
-        msg = str(exc)
-        raise ModalModelError(f"{case.path}: structure.modes_file = {st.modes_file!r}: "
-                              f"{msg}") from None
-    model = _select(case, loaded)
-    check_on_planform(case, model)
-    if all(s == "panel" for s in model.symmetry):
-        return full_span_modes(model, st.symmetry)
-    return model
+    return _on_the_wing(case, _select(case, _read(case, load_modes, path, **kw)))
 
 
 def _from_nastran(case) -> ModalModel:
     from .nastran import read_nastran_modes
     st = case.structure
-    base = Path(case.path).resolve().parent
+    return _on_the_wing(case, _read(
+        case, read_nastran_modes, _near(case, st.modes_file),
+        mode_numbers=st.mode_numbers or None, n_modes=None if st.mode_numbers else st.n_modes,
+        geometry=_near(case, st.geometry_file) if st.geometry_file else None,
+        generalized_masses=st.generalized_masses or None, mass_unit=st.mass_unit,
+        length_unit="the planform's unit"))
 
-    def near(name):
-        return None if not name else Path(name) if Path(name).is_absolute() else base / name
+
+def _near(case, name: str) -> Path:
+    """A file named in the case, relative to the case file."""
+    path = Path(name)
+    return path if path.is_absolute() else Path(case.path).resolve().parent / path
+
+
+def _read(case, reader, *args, **kw) -> ModalModel:
+    """``reader(*args, **kw)``, its error naming the case and the key that led there."""
     try:
-        model = read_nastran_modes(near(st.modes_file), mode_numbers=st.mode_numbers or None,
-                                   n_modes=None if st.mode_numbers else st.n_modes,
-                                   geometry=near(st.geometry_file),
-                                   generalized_masses=st.generalized_masses or None,
-                                   mass_unit=st.mass_unit, length_unit="the planform's unit")
-    except ModalModelError as exc:     # name the case and the key that led here
-        raise ModalModelError(f"{case.path}: structure.modes_file = {st.modes_file!r}: "
-                              f"{exc}") from None
+        return reader(*args, **kw)
+    except ModalModelError as exc:
+        raise ModalModelError(f"{case.path}: structure.modes_file = "
+                              f"{case.structure.modes_file!r}: {exc}") from None
+
+
+def _on_the_wing(case, model: ModalModel) -> ModalModel:
+    """A file's modes checked against the case's planform, a panel's mirrored to full span."""
     check_on_planform(case, model)
     if all(s == "panel" for s in model.symmetry):
-        return full_span_modes(model, st.symmetry)
+        return full_span_modes(model, case.structure.symmetry)
     return model
 
 
