@@ -46,7 +46,7 @@ def cmd_info(args) -> int:
     return 0
 
 
-KERNEL_MODULES = ("body", "cut", "farfield", "loads", "motion", "residual", "sweeps",
+KERNEL_MODULES = ("body", "cut", "farfield", "loads", "modal", "motion", "residual", "sweeps",
                   "timestep")
 
 
