@@ -106,26 +106,22 @@ def _positions(op2, ids, path, geometry, read_bdf):
 
 
 def _merge(points, shapes, slopes, extent):
-    """GRIDs at one (x, y) as one point with their mean motion."""
+    """GRIDs at one (x, y) as one point with their mean motion (points (m, 2), shapes
+    (n, m), slopes (n, m, 2)), in the file's order of first appearance."""
     key = np.round(points / (MERGE_TOLERANCE * extent)).astype(np.int64)
     _, first, inverse, count = np.unique(key, axis=0, return_index=True,
                                          return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
     if count.max() == 1:
         return points, shapes, slopes
-    order = np.argsort(first)          # keep the file's order of first appearance
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size)
-    group = rank[inverse]
-    m = order.size
+    rank = np.empty_like(first)
+    rank[np.argsort(first)] = np.arange(first.size)
+    group = rank[inverse.ravel()]
 
-    def mean(a, axis):
-        s = np.zeros(a.shape[:axis] + (m,) + a.shape[axis + 1:])
-        np.add.at(s, (slice(None),) * axis + (group,), a)
-        shape = [1] * s.ndim
-        shape[axis] = m
-        return s / np.bincount(group, minlength=m).reshape(shape)
-    return mean(points.T, 1).T, mean(shapes, 1), mean(slopes, 1)
+    def mean(a):               # over the points of a group, the point axis 1 of (k, m, ...)
+        s = np.zeros((a.shape[0], first.size) + a.shape[2:])
+        np.add.at(s, (slice(None), group), a)
+        return s / count[np.argsort(first)].reshape((1, -1) + (1,) * (a.ndim - 2))
+    return mean(points.T[..., None])[..., 0].T, mean(shapes), mean(slopes)
 
 
 def _symmetries(points, shapes, extent):
