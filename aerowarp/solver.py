@@ -223,8 +223,9 @@ class FlowSolver:
     in place. ``graphs``: capture a time step (and blocks of steady iterations) once
     and replay it (default: on). ``lane_march``: compute the residual and L_xi's
     diagonals in one pass of k-lanes marching in x (:mod:`.kernels.march`; the same
-    numbers to the bit, about three times faster on one CPU thread; default: on the CPU
-    where nz has a lane width). ``pcr_axes``: the sweeps ('x', 'y', 'z') solved by
+    numbers to the bit, about three times faster on one CPU thread; default
+    :attr:`LANE_MARCH`, None: on the CPU where nz has a lane width); an int gives the
+    lanes a thread on any device (1 on a GPU: a thread an x-line). ``pcr_axes``: the sweeps ('x', 'y', 'z') solved by
     parallel cyclic reduction (default :attr:`PCR_AXES`). ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`).
     """
@@ -241,8 +242,12 @@ class FlowSolver:
     # run away at large theta, see docs/flow-solver.md).
     SWEEP_ORDER = (2, 1, 0)
     # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
-    # thread walking each line; '' (Thomas everywhere) until measured on a GPU
+    # thread walking each line; '' (Thomas everywhere): slower on an H100 on every grid
+    # measured (docs/benchmarks/step_h100.txt)
     PCR_AXES = ""
+    # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
+    # CPU (its widest lanes dividing nz), the point kernels on a GPU; an int = those lanes
+    LANE_MARCH = None
     # the line solves' precision (the residual is always float64): 'float32' converges to
     # the same steady flow (the paper's RAE wing-body: CL equal to 8 digits in the same
     # 810 iterations) but costs more on the CPU (the conversions); docs/flow-solver.md
@@ -294,11 +299,20 @@ class FlowSolver:
         if set(self.pcr_axes) - set("xyz"):
             raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
         width = KM.lane_width(nz)
-        if lane_march and (width == 0 or wp.get_device(dev).is_cuda):
-            raise ValueError(f"lane_march needs the CPU and nz divisible by one of "
-                             f"{KM.WIDTHS} (nz = {nz}, device {dev})")
-        self.lane_width = width if (lane_march or (lane_march is None and width and
-                                                   not wp.get_device(dev).is_cuda)) else 0
+        if lane_march is None:
+            lane_march = self.LANE_MARCH
+        if isinstance(lane_march, bool) or lane_march is None:
+            if lane_march and (width == 0 or wp.get_device(dev).is_cuda):
+                raise ValueError(f"lane_march needs the CPU and nz divisible by one of "
+                                 f"{KM.WIDTHS} (nz = {nz}, device {dev}); on a GPU give "
+                                 f"the lanes a thread (1: a thread an x-line)")
+            self.lane_width = width if (lane_march or (lane_march is None and width and
+                                                       not wp.get_device(dev).is_cuda)) else 0
+        else:   # an explicit lane width, on any device
+            if int(lane_march) < 1 or nz % int(lane_march):
+                raise ValueError(f"lane_march = {lane_march}: lanes a thread, >= 1 and "
+                                 f"dividing nz = {nz}")
+            self.lane_width = int(lane_march)
 
         def arr(a, dtype=wp.float64):
             return wp.array(np.ascontiguousarray(a), dtype=dtype, device=dev)

@@ -11,7 +11,8 @@ transonic switch is live.
     python scripts/bench_step.py --batch 1,8,32 [--devices ...]
 
 On the CPU the lane march (aerowarp/kernels/march.py) is timed beside the point kernels;
-on a GPU the Thomas line solves beside parallel cyclic reduction and float32 lines.
+on a GPU the Thomas line solves beside parallel cyclic reduction, float32 lines and the
+residual march with one or two k-lanes a thread (``--forms`` picks some).
 ``--batch``: coupled steps of B members marched together (a stream a member on a GPU),
 us per case-step and per case-iteration.
 
@@ -99,7 +100,14 @@ def main():
     ap.add_argument("--batch", default=None, help="only coupled steps of batches of these "
                     "sizes marched together (e.g. 1,8,32): us per case-step and per "
                     "case-iteration")
+    ap.add_argument("--forms", default=None, help="only these forms, comma-separated (e.g. "
+                    "'thomas lines,lane march 1'; the first is the baseline)")
+    ap.add_argument("--lane-march", type=int, default=None, help="lanes a thread of the "
+                    "residual march for --batch and --aeroelastic (1 on a GPU: a thread an "
+                    "x-line; default: FlowSolver.LANE_MARCH)")
     args = ap.parse_args()
+    if args.lane_march is not None:
+        FlowSolver.LANE_MARCH = args.lane_march
     init_warp()
     devices = args.devices.split(",") if args.devices else available_devices()
     # ~4M: the paper case refined 3x near the wing with gentler stretching (1.06)
@@ -123,7 +131,16 @@ def main():
                  [("thomas lines", dict(pcr_axes="")), ("pcr x", dict(pcr_axes="x")),
                   ("pcr xyz", dict(pcr_axes="xyz")),
                   ("float32 lines", dict(pcr_axes="", line_precision="float32")),
-                  ("pcr xyz float32", dict(pcr_axes="xyz", line_precision="float32"))])
+                  ("pcr xyz float32", dict(pcr_axes="xyz", line_precision="float32")),
+                  # the residual march with a thread an x-line (every face once) or two
+                  ("lane march 1", dict(lane_march=1)), ("lane march 2", dict(lane_march=2))])
+        if args.forms:
+            wanted = [f.strip() for f in args.forms.split(",")]
+            unknown = set(wanted) - {f for f, _ in forms}
+            if unknown:
+                raise SystemExit(f"--forms: unknown {sorted(unknown)}; "
+                                 f"known: {[f for f, _ in forms]}")
+            forms = sorted((f for f in forms if f[0] in wanted), key=lambda f: wanted.index(f[0]))
         for gname, refine, stretch in grids:
             case = parse_case(case_text(refine, stretch), "bench.toml")
             grid = build_grid(case)

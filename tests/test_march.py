@@ -114,3 +114,33 @@ def test_lane_march_off_keeps_the_point_kernels():
     names = [n for n, _ in s.iteration_launches]
     assert s.lane_width == 0 and "residual" in names and "x-diagonals" in names
     assert [lane_width(n) for n in (40, 50, 54, 62, 120, 17)] == [8, 10, 6, 2, 8, 0]
+
+
+@pytest.mark.parametrize("width", [1, 2])
+def test_lane_march_of_given_lanes_equals_point_kernels(device, width):
+    """``lane_march=W`` (the lanes given; 1 on a GPU: a thread an x-line, every face once)
+    against the point kernels on the same device, time terms on, the wing-body (its box
+    of point rows) and the transonic switch live: bit for bit on the CPU, to round-off on
+    a GPU (another compiler may contract the same expressions into other FMAs)."""
+    case = parse_case(BODY_CASE)
+    s = FlowSolver(case, build_grid(case), device=device, graphs=False, lane_march=width)
+    assert s.lane_width == width
+    _fill(s, np.random.default_rng(7), True)
+    residual_launch(s, "point")()
+    x_diagonals_launch(s, "point")()
+    ref = _outputs(s)
+    for x in (s.rhs, s.res, s.a, s.b, s.c):
+        x.fill_(np.nan)
+    residual_launch(s, "solver")()
+    for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, _outputs(s)):
+        if device == "cpu":
+            np.testing.assert_array_equal(g, r, err_msg=label)
+        else:
+            np.testing.assert_allclose(g, r, rtol=0, atol=1e-13 * np.abs(r).max(), err_msg=label)
+
+
+def test_lane_march_width_must_divide_nz():
+    case = parse_case(BODY_CASE)
+    grid = build_grid(case)
+    with pytest.raises(ValueError, match="dividing nz"):
+        FlowSolver(case, grid, device="cpu", graphs=False, lane_march=grid.shape[2] + 1)
