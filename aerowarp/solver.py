@@ -738,7 +738,7 @@ class FlowSolver:
             launch()
 
     def _step_launches(self) -> None:
-        ts, s, dev = self.time_step, self.state, self.device
+        ts, dev = self.time_step, self.device
         self.begin_step()
         if ts.scheme == "af":
             self.iterate()

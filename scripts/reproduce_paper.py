@@ -248,7 +248,7 @@ def part_cylinder(res, args, level, figs):
             "cm": [float(r.cm_harmonic[jj].real), float(r.cm_harmonic[jj].imag)]}
     for a, t in zip(ax, ("real", "imaginary")):
         a.set(xlabel="x / c", ylabel=f"Delta Cp per radian, {t} part",
-              title=f"pitch about c/4, k 0.2, M 0.7, half the exposed semispan")
+              title="pitch about c/4, k 0.2, M 0.7, half the exposed semispan")
         a.legend()
     fig.tight_layout()
     fig.savefig(figs / "fig5_unsteady_cp.png", dpi=110)

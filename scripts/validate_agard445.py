@@ -220,7 +220,7 @@ def gaf(lines, args):
     from aerowarp.forced import run_forced_motion
     from aerowarp.grid import build_grid
     from aerowarp.solver import FlowSolver
-    from aerowarp.structure.from_case import modal_model_from_case, structure_from_case
+    from aerowarp.structure.from_case import structure_from_case
     from aerowarp.aeroelastic import free_stream
     from aerowarp.analysis.vlm import vlm_steady_loading
     from aerowarp.structure.spline import interpolate_modes
