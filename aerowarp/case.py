@@ -402,6 +402,9 @@ class Structure:
     geometry_file: str = param("", doc="Nastran bulk data (.bdf, .dat) with the GRID points of "
                                "an OP2 file that holds none (source = 'nastran'; PARAM,POST,-1 "
                                "writes them into the OP2).")
+    subcase: int = param(0, doc="The subcase of an OP2 file of several whose modes are read "
+                         "(source = 'nastran': e.g. a half-span model's symmetric and "
+                         "antisymmetric root conditions); 0: the file's only one.")
     mode_numbers: list = param([], doc="Modes kept, by their number in the file (1 = the "
                                "first); given, they replace n_modes.", kind="ints")
     frequencies: list = param([], unit="rad/s", doc="Natural frequencies, for a Tecplot file "
@@ -465,6 +468,11 @@ class Structure:
         if self.geometry_file and self.source != "nastran":
             fail(f"{where}.geometry_file", self.geometry_file, "is read only with source = "
                  "'nastran'")
+        if self.subcase < 0:
+            fail(f"{where}.subcase", self.subcase, "a Nastran subcase number >= 1, or 0 for "
+                 "the file's only one")
+        if self.subcase and self.source != "nastran":
+            fail(f"{where}.subcase", self.subcase, "is read only with source = 'nastran'")
         if self.mode_numbers:
             if self.source not in ("file", "nastran"):
                 fail(f"{where}.mode_numbers", self.mode_numbers, "select the modes of a mode "

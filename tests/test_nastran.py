@@ -133,6 +133,8 @@ modes_file = "{OP2.as_posix()}"
     ('mass_unit = "kg"\nmode_numbers = [1, 1]', "structure.mode_numbers"),
     ('mass_unit = "kg"\nmode_numbers = [0]', "structure.mode_numbers"),
     ('mass_unit = "kg"\nmode_numbers = [1.5]', "structure.mode_numbers"),
+    ('mass_unit = "kg"\nsubcase = -1', "structure.subcase"),
+    ('mass_unit = "kg"\nsubcase = "sym"', "structure.subcase"),
 ])
 def test_a_nastran_case_is_refused_before_anything_reads_the_file(tmp_path, structure, key):
     text = _case(tmp_path, structure).read_text()
@@ -147,7 +149,8 @@ def test_geometry_file_and_mode_numbers_belong_to_mode_files(tmp_path):
     base = (Path(__file__).resolve().parents[1] / "cases" / "rectangular_wing_ar5.toml").read_text()
     for extra, key in (('[structure]\ngeometry_file = "wing.bdf"\n', "structure.geometry_file"),
                        ('[structure]\nsource = "plate"\nmode_numbers = [1]\n',
-                        "structure.mode_numbers")):
+                        "structure.mode_numbers"),
+                       ('[structure]\nsource = "plate"\nsubcase = 2\n', "structure.subcase")):
         with pytest.raises(C.CaseError) as err:
             C.parse_case(base + "\n" + extra, "c.toml")
         assert key in str(err.value), str(err.value)
@@ -285,3 +288,70 @@ def test_without_grids_the_message_names_the_geometry_key(tmp_path):
     with pytest.raises(ModalFormatError, match="no such file"):
         read_nastran_modes(path, geometry=tmp_path / "nowhere.bdf",
                            generalized_masses=list(fe.generalized_masses))
+
+
+def _two_subcase_op2(tmp_path):
+    """An OP2 of two subcases (as a half-span model's symmetric and antisymmetric root
+    conditions give): subcase 1 the plate FE of 4 mm, subcase 2 of 6 mm, 4 modes each,
+    without LAMA (pyNastran's writer leaves it out)."""
+    from pyNastran.op2.op2_geom import OP2Geom
+    from pyNastran.op2.tables.oug.oug_eigenvectors import RealEigenvectorArray
+    from aerowarp.structure.plate import Isotropic, PlatePanel, plate_modes
+    fes = [plate_modes(PlatePanel(0.5, 0.3, 1.5, 20.0, t, Isotropic(70e9, 0.3), 2700.0), 4, 8, 4)
+           for t in (0.004, 0.006)]
+    m = fes[0].n_points
+    op2 = OP2Geom(debug=None)
+    for i, (x, y) in enumerate(fes[0].points):
+        op2.add_grid(i + 1, [x, y, 0.0])
+    ngt = np.c_[np.arange(1, m + 1), np.ones(m)].astype(np.int32)
+    for sub, fe in enumerate(fes, start=1):
+        data = np.zeros((fe.n_modes, m, 6), dtype=np.float32)
+        data[:, :, 2] = fe.shapes
+        data[:, :, 3] = fe.slopes[:, :, 1]
+        data[:, :, 4] = -fe.slopes[:, :, 0]
+        op2.eigenvectors[sub] = RealEigenvectorArray.add_modal_case(
+            "OUGV1", ngt, data, sub, np.arange(1, fe.n_modes + 1), fe.frequencies ** 2,
+            fe.frequencies, title="aerowarp plate FE")
+    path = tmp_path / "two_subcases.op2"
+    op2.write_op2(str(path), post=-1, endian=b"<", nastran_format="msc")
+    return fes, path
+
+
+@needs_pynastran
+def test_a_file_of_two_subcases_reads_the_one_asked_for(tmp_path):
+    fes, path = _two_subcase_op2(tmp_path)
+    with pytest.raises(ModalFormatError, match=r"subcases \[1, 2\]; choose one with "
+                                               r"structure.subcase"):
+        read_nastran_modes(path, generalized_masses=[1.0] * 4)
+    with pytest.raises(ModalFormatError, match=r"no subcase 3; .* are \[1, 2\]"):
+        read_nastran_modes(path, subcase=3, generalized_masses=[1.0] * 4)
+    for sub, fe in enumerate(fes, start=1):
+        model = read_nastran_modes(path, subcase=sub,
+                                   generalized_masses=list(fe.generalized_masses))
+        np.testing.assert_allclose(model.frequencies, fe.frequencies, rtol=1e-6)  # float32
+        np.testing.assert_allclose(model.shapes, fe.shapes, atol=1e-6 * np.abs(fe.shapes).max())
+    # the thicker plate: frequencies 1.5 times the thinner's (D ~ t^3, mass ~ t)
+    np.testing.assert_allclose(fes[1].frequencies / fes[0].frequencies, 1.5, rtol=1e-6)
+
+
+@needs_pynastran
+def test_an_eigenvalue_table_of_other_modes_is_not_taken(tmp_path):
+    """A LAMA table whose eigenvalues are not the eigenvector table's (another subcase's:
+    pyNastran keeps one LAMA per title) must not lend its generalized masses."""
+    from pyNastran.op2.tables.lama_eigenvalues.lama_objects import RealEigenvalues
+    fes, path = _two_subcase_op2(tmp_path)
+    from pyNastran.op2.op2_geom import read_op2_geom
+    op2 = read_op2_geom(str(path), debug=None)
+    n = fes[1].n_modes
+    lama = RealEigenvalues("aerowarp plate FE", "LAMA", nmodes=n)
+    lama.mode[:] = np.arange(1, n + 1)
+    lama.eigenvalues[:] = fes[1].frequencies ** 2            # subcase 2's
+    lama.radians[:] = fes[1].frequencies
+    lama.generalized_mass[:] = 7.0
+    op2.eigenvalues["aerowarp plate FE"] = lama
+    import aerowarp.structure.nastran as N
+    table = N._mode_tables(op2, path, 1)
+    assert N._eigenvalue_table(op2, table, list(range(n))) == (None, None)
+    table = N._mode_tables(op2, path, 2)
+    found, at = N._eigenvalue_table(op2, table, list(range(n)))
+    assert found is lama and at == list(range(n))

@@ -90,7 +90,7 @@ def _from_nastran(case) -> ModalModel:
         mode_numbers=st.mode_numbers or None, n_modes=None if st.mode_numbers else st.n_modes,
         geometry=_near(case, st.geometry_file) if st.geometry_file else None,
         generalized_masses=st.generalized_masses or None, mass_unit=st.mass_unit,
-        length_unit="the planform's unit"))
+        length_unit="the planform's unit", subcase=st.subcase or None))
 
 
 def _near(case, name: str) -> Path:

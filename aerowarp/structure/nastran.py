@@ -2,14 +2,15 @@
 
 What is read (docs/structure.md, "Nastran modes"):
 
-- the real eigenvectors of one subcase (OUGV1 or BOPHIG; a table of displacements of a
-  real-eigenvalue analysis, as pyNastran's own writer leaves them, is taken too): of each
-  GRID point its z translation T3 and its rotations R1, R2, in the basic system
+- the real eigenvectors of one subcase (``subcase`` picks one of several; OUGV1 or
+  BOPHIG; a table of displacements of a real-eigenvalue analysis, as pyNastran's own
+  writer leaves them, is taken too): of each GRID point its z translation T3 and its rotations R1, R2, in the basic system
   (x aft, y to the right wing tip, z up: aerowarp's axes);
 - the GRID points' positions from the OP2 file's geometry (PARAM,POST,-1) or from the
   bulk data file given as ``geometry``;
-- the frequencies and generalized masses from the real eigenvalue table (LAMA); without
-  it, the frequencies from the eigenvector table's eigenvalues (omega^2) and the
+- the frequencies and generalized masses from the real eigenvalue table (LAMA) whose
+  eigenvalues are the eigenvector table's (pyNastran keys LAMA by title, not subcase);
+  without one, the frequencies from the eigenvector table's eigenvalues (omega^2) and the
   generalized masses from the caller (1 each for Nastran's default mass normalisation).
 
 The deflection is h = T3 and its slopes dh/dx = -R2, dh/dy = R1 (small rotations by the
@@ -55,9 +56,9 @@ def _quiet_log():
     return log
 
 
-def _mode_tables(op2, path):
-    """The real eigenvector tables of the file: ``eigenvectors``, or ``displacements`` of
-    a real-eigenvalue analysis (analysis code 2)."""
+def _mode_tables(op2, path, subcase=None):
+    """The real eigenvector table of the file (of ``subcase`` where given): ``eigenvectors``,
+    or ``displacements`` of a real-eigenvalue analysis (analysis code 2)."""
     tables = [t for t in op2.eigenvectors.values() if type(t).__name__ == "RealEigenvectorArray"]
     if not tables:
         tables = [t for t in op2.displacements.values()
@@ -65,16 +66,37 @@ def _mode_tables(op2, path):
     if not tables:
         raise ModalFormatError(f"{path}: holds no real eigenvectors (a SOL 103 run writes them "
                                "with DISPLACEMENT = ALL or VECTOR = ALL and PARAM,POST,-1)")
+    subcases = sorted({int(t.isubcase) for t in tables})
+    if subcase is not None:
+        tables = [t for t in tables if int(t.isubcase) == subcase]
+        if not tables:
+            raise ModalFormatError(f"{path}: has no subcase {subcase}; its subcases with "
+                                   f"real eigenvectors are {subcases}")
     if len(tables) > 1:
-        subcases = sorted({t.isubcase for t in tables})
-        raise ModalFormatError(f"{path}: holds real eigenvectors of {len(tables)} tables "
-                               f"(subcases {subcases}); aerowarp reads a file of one")
+        raise ModalFormatError(f"{path}: holds real eigenvectors of {len(tables)} subcases "
+                               f"{subcases}; choose one with structure.subcase (e.g. the "
+                               "symmetric and the antisymmetric root conditions of a "
+                               "half-span model)")
     return tables[0]
 
 
-def _eigenvalue_table(op2):
-    tables = [t for t in op2.eigenvalues.values() if type(t).__name__ == "RealEigenvalues"]
-    return tables[0] if len(tables) == 1 else None
+def _eigenvalue_table(op2, table, index):
+    """The real eigenvalue table (LAMA) of ``table``'s modes, or None. pyNastran keys LAMA
+    tables by the run's title, not by subcase, so one is taken only where its eigenvalues
+    of the kept modes are the eigenvector table's (to float32 round-off)."""
+    numbers = np.asarray(table.modes, dtype=int)[index]
+    eig = np.asarray(table.eigns, dtype=float)[index]
+    for lama in op2.eigenvalues.values():
+        if type(lama).__name__ != "RealEigenvalues":
+            continue
+        lmodes = np.asarray(lama.mode, dtype=int)
+        if not all(m in lmodes for m in numbers):
+            continue
+        at = [int(np.flatnonzero(lmodes == m)[0]) for m in numbers]
+        if np.allclose(np.asarray(lama.eigenvalues, dtype=float)[at], eig, rtol=1e-5,
+                       atol=1e-6 * max(float(np.abs(eig).max()), 1e-300)):
+            return lama, at
+    return None, None
 
 
 def _positions(op2, ids, path, geometry, read_bdf):
@@ -145,9 +167,12 @@ def _symmetries(points, shapes, extent):
 
 def read_nastran_modes(path, *, mode_numbers=None, n_modes: int | None = None, geometry=None,
                        generalized_masses=None, mass_unit: str = "",
-                       length_unit: str = "the file's unit") -> ModalModel:
+                       length_unit: str = "the file's unit", subcase: int | None = None
+                       ) -> ModalModel:
     """The normal modes of a Nastran OP2 file as a ModalModel in the file's units.
 
+    subcase             the subcase whose modes are read, for a file of several (a
+                        half-span model's symmetric and antisymmetric root conditions)
     mode_numbers        the modes kept, by their Nastran mode number; default the first
                         ``n_modes`` (or all)
     geometry            bulk data file with the GRID points, for an OP2 file without them
@@ -162,7 +187,7 @@ def read_nastran_modes(path, *, mode_numbers=None, n_modes: int | None = None, g
     except Exception as exc:  # pyNastran's own errors: one line naming the file
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ModalFormatError(f"{path}: not a readable Nastran OP2 file ({text})") from None
-    table = _mode_tables(op2, path)
+    table = _mode_tables(op2, path, subcase)
     numbers = np.asarray(table.modes, dtype=int)
     if mode_numbers:
         absent = [m for m in mode_numbers if m not in numbers]
@@ -177,13 +202,8 @@ def read_nastran_modes(path, *, mode_numbers=None, n_modes: int | None = None, g
         index = list(range(count))
     kept = numbers[index]
 
-    lama = _eigenvalue_table(op2)
+    lama, at = _eigenvalue_table(op2, table, index)
     if lama is not None:
-        lmodes = np.asarray(lama.mode, dtype=int)
-        absent = [m for m in kept if m not in lmodes]
-        if absent:
-            raise ModalFormatError(f"{path}: its eigenvalue table has no mode {absent[0]}")
-        at = [int(np.flatnonzero(lmodes == m)[0]) for m in kept]
         omega = np.asarray(lama.radians, dtype=float)[at]
         masses = np.asarray(lama.generalized_mass, dtype=float)[at]
         if generalized_masses:
@@ -193,8 +213,9 @@ def read_nastran_modes(path, *, mode_numbers=None, n_modes: int | None = None, g
         eig = np.asarray(table.eigns, dtype=float)[index]
         omega = np.sqrt(np.maximum(eig, 0.0))
         if not generalized_masses:
-            raise ModalFormatError(f"{path}: has no real eigenvalue table (LAMA), so no "
-                                   "generalized masses: give structure.generalized_masses "
+            raise ModalFormatError(f"{path}: has no real eigenvalue table (LAMA) of these "
+                                   "modes, so no generalized masses: give "
+                                   "structure.generalized_masses "
                                    "(1.0 each for Nastran's default mass normalisation, "
                                    "EIGRL NORM = MASS)")
         if len(generalized_masses) != len(kept):
