@@ -218,6 +218,14 @@ def test_a_case_reads_the_nastran_modes_through_its_keys(tmp_path):
     np.testing.assert_allclose(model.generalized_masses, [2.0, 2.0])
     assert model.symmetry == ("symmetric", "symmetric")
     assert model.n_points == 116 + 116 - 4                 # the y = 0 row once
+    # structure.subcase reaches the reader: the file's one subcase is 1
+    case = C.load_case(_case(tmp_path, 'mass_unit = "kg"\ngeneralized_masses = [1.0, 1.0]\n'
+                                       'n_modes = 2\nsubcase = 1'))
+    np.testing.assert_array_equal(modal_model_from_case(case).shapes, model.shapes)
+    case = C.load_case(_case(tmp_path, 'mass_unit = "kg"\ngeneralized_masses = [1.0, 1.0]\n'
+                                       'n_modes = 2\nsubcase = 2'))
+    with pytest.raises(ModalModelError, match=r"no subcase 2; .* are \[1\]"):
+        modal_model_from_case(case)
     # a wing twice the file's span: the points stop at half of it
     case = C.load_case(_case(tmp_path, 'mass_unit = "kg"\ngeneralized_masses = [1.0, 1.0]\n'
                                        'n_modes = 2', semispan=2 * SPAN))
@@ -335,7 +343,7 @@ def test_a_file_of_two_subcases_reads_the_one_asked_for(tmp_path):
 
 
 @needs_pynastran
-def test_an_eigenvalue_table_of_other_modes_is_not_taken(tmp_path):
+def test_an_eigenvalue_table_of_other_modes_is_not_taken(tmp_path, monkeypatch):
     """A LAMA table whose eigenvalues are not the eigenvector table's (another subcase's:
     pyNastran keeps one LAMA per title) must not lend its generalized masses."""
     from pyNastran.op2.tables.lama_eigenvalues.lama_objects import RealEigenvalues
@@ -355,3 +363,14 @@ def test_an_eigenvalue_table_of_other_modes_is_not_taken(tmp_path):
     table = N._mode_tables(op2, path, 2)
     found, at = N._eigenvalue_table(op2, table, list(range(n)))
     assert found is lama and at == list(range(n))
+    # the whole read, on this file with its LAMA: subcase 2 takes LAMA's masses, subcase 1
+    # asks for its own
+    _, read_bdf = N._pynastran()
+    monkeypatch.setattr(N, "_pynastran", lambda: (lambda *a, **k: op2, read_bdf))
+    model = read_nastran_modes(path, subcase=2)
+    np.testing.assert_allclose(model.generalized_masses, 7.0)
+    np.testing.assert_allclose(model.frequencies, fes[1].frequencies, rtol=1e-6)
+    with pytest.raises(ModalFormatError, match="no real eigenvalue table .LAMA. of these modes"):
+        read_nastran_modes(path, subcase=1)
+    with pytest.raises(ModalFormatError, match="carries its generalized masses"):
+        read_nastran_modes(path, subcase=2, generalized_masses=[1.0] * n)
