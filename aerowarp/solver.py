@@ -26,6 +26,7 @@ graph once and replayed (CUDA graphs on a GPU, Warp's CPU graphs on the CPU).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -282,7 +283,7 @@ class FlowSolver:
     MARCH_CHECK_EVERY = 10   # iterations between its decisions: two whole sequences
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
-                 graphs: bool | None = None, lane_march: bool | None = None,
+                 graphs: bool | None = None, lane_march: bool | int | None = None,
                  pcr_axes: str | None = None, line_precision: str | None = None):
         init_warp()
         self.device = resolve_device(device)
@@ -301,18 +302,19 @@ class FlowSolver:
         width = KM.lane_width(nz)
         if lane_march is None:
             lane_march = self.LANE_MARCH
-        if isinstance(lane_march, bool) or lane_march is None:
+        if isinstance(lane_march, (bool, np.bool_)) or lane_march is None:
             if lane_march and (width == 0 or wp.get_device(dev).is_cuda):
                 raise ValueError(f"lane_march needs the CPU and nz divisible by one of "
                                  f"{KM.WIDTHS} (nz = {nz}, device {dev}); on a GPU give "
                                  f"the lanes a thread (1: a thread an x-line)")
             self.lane_width = width if (lane_march or (lane_march is None and width and
                                                        not wp.get_device(dev).is_cuda)) else 0
-        else:   # an explicit lane width, on any device
-            if int(lane_march) < 1 or nz % int(lane_march):
-                raise ValueError(f"lane_march = {lane_march}: lanes a thread, >= 1 and "
-                                 f"dividing nz = {nz}")
-            self.lane_width = int(lane_march)
+        elif isinstance(lane_march, numbers.Integral) and lane_march >= 0 and \
+                (lane_march == 0 or nz % int(lane_march) == 0):
+            self.lane_width = int(lane_march)   # the lanes given, on any device; 0 = off
+        else:
+            raise ValueError(f"lane_march = {lane_march!r}: True, False, None or the lanes a "
+                             f"thread (an int >= 1 dividing nz = {nz}; 0 = off)")
 
         def arr(a, dtype=wp.float64):
             return wp.array(np.ascontiguousarray(a), dtype=dtype, device=dev)

@@ -106,8 +106,8 @@ def main():
                     "residual march for --batch and --aeroelastic (1 on a GPU: a thread an "
                     "x-line; default: FlowSolver.LANE_MARCH)")
     args = ap.parse_args()
-    if args.lane_march is not None:
-        FlowSolver.LANE_MARCH = args.lane_march
+    if args.lane_march is not None and (args.batch or args.aeroelastic):
+        FlowSolver.LANE_MARCH = args.lane_march   # (the kernel table has its own forms)
     init_warp()
     devices = args.devices.split(",") if args.devices else available_devices()
     # ~4M: the paper case refined 3x near the wing with gentler stretching (1.06)

@@ -107,8 +107,8 @@ def test_fused_point_kernel_equals_the_two(device):
 
 
 def test_lane_march_off_keeps_the_point_kernels():
-    """lane_march=False (the benchmark's baseline, and every CUDA device) launches the point
-    kernels; lane_width picks the first width of WIDTHS dividing nz, none for a prime."""
+    """lane_march=False (the benchmark's baseline, and a CUDA device's default) launches
+    the point kernels; lane_width picks the first width of WIDTHS dividing nz, none for a prime."""
     case = parse_case(CASE)
     s = FlowSolver(case, build_grid(case), device="cpu", graphs=False, lane_march=False)
     names = [n for n, _ in s.iteration_launches]
@@ -139,8 +139,35 @@ def test_lane_march_of_given_lanes_equals_point_kernels(device, width):
             np.testing.assert_allclose(g, r, rtol=0, atol=1e-13 * np.abs(r).max(), err_msg=label)
 
 
-def test_lane_march_width_must_divide_nz():
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_an_iteration_with_one_lane_a_thread_equals_the_point_kernels(device, precision):
+    """Five whole iterations (the march, its lane update, the sweeps) with lane_march=1
+    against the point kernels' on the same device, from the same random state: bit for
+    bit on the CPU, to round-off on a GPU."""
     case = parse_case(BODY_CASE)
     grid = build_grid(case)
-    with pytest.raises(ValueError, match="dividing nz"):
-        FlowSolver(case, grid, device="cpu", graphs=False, lane_march=grid.shape[2] + 1)
+    phis = []
+    for lanes in (False, 1):
+        s = FlowSolver(case, grid, device=device, graphs=False, lane_march=lanes,
+                       line_precision=precision)
+        _fill(s, np.random.default_rng(9), True)
+        s.phi.assign(0.01 * s.phi.numpy())     # small: five iterations stay finite
+        for _ in range(5):
+            s.iterate()
+        phis.append(s.phi.numpy())
+    if device == "cpu":
+        np.testing.assert_array_equal(phis[1], phis[0])
+    else:
+        np.testing.assert_allclose(phis[1], phis[0], rtol=0, atol=1e-12 * np.abs(phis[0]).max())
+
+
+@pytest.mark.parametrize("lanes", [-1, 1.5, "2", 7])
+def test_lane_march_must_be_a_flag_or_lanes_dividing_nz(lanes):
+    case = parse_case(BODY_CASE)
+    grid = build_grid(case)
+    assert grid.shape[2] % 7
+    with pytest.raises(ValueError, match="lane_march = .*dividing nz"):
+        FlowSolver(case, grid, device="cpu", graphs=False, lane_march=lanes)
+    s = FlowSolver(case, grid, device="cpu", graphs=False, lane_march=np.False_)
+    assert s.lane_width == 0
+    assert FlowSolver(case, grid, device="cpu", graphs=False, lane_march=0).lane_width == 0

@@ -224,7 +224,7 @@ def test_a_case_reads_the_nastran_modes_through_its_keys(tmp_path):
     np.testing.assert_array_equal(modal_model_from_case(case).shapes, model.shapes)
     case = C.load_case(_case(tmp_path, 'mass_unit = "kg"\ngeneralized_masses = [1.0, 1.0]\n'
                                        'n_modes = 2\nsubcase = 2'))
-    with pytest.raises(ModalModelError, match=r"no subcase 2; .* are \[1\]"):
+    with pytest.raises(ModalModelError, match=r"no subcase 2 .structure.subcase.; .* are \[1\]"):
         modal_model_from_case(case)
     # a wing twice the file's span: the points stop at half of it
     case = C.load_case(_case(tmp_path, 'mass_unit = "kg"\ngeneralized_masses = [1.0, 1.0]\n'
@@ -331,8 +331,20 @@ def test_a_file_of_two_subcases_reads_the_one_asked_for(tmp_path):
     with pytest.raises(ModalFormatError, match=r"subcases \[1, 2\]; choose one with "
                                                r"structure.subcase"):
         read_nastran_modes(path, generalized_masses=[1.0] * 4)
-    with pytest.raises(ModalFormatError, match=r"no subcase 3; .* are \[1, 2\]"):
+    with pytest.raises(ModalFormatError,
+                       match=r"no subcase 3 .structure.subcase.; .* are \[1, 2\]"):
         read_nastran_modes(path, subcase=3, generalized_masses=[1.0] * 4)
+    # two tables of one subcase (OUGV1 and BOPHIG, say): no subcase to choose, so said so
+    import copy
+    import aerowarp.structure.nastran as N
+    from pyNastran.op2.op2_geom import read_op2_geom
+    op2 = read_op2_geom(str(path), debug=None)
+    twin = copy.deepcopy(op2.displacements[1])   # (pyNastran's writer: displacements)
+    twin.table_name = "BOPHIG"
+    op2.displacements["twin"] = twin
+    with pytest.raises(ModalFormatError, match=r"2 real eigenvector tables \(OUGV1, BOPHIG\) "
+                                               r"of subcase 1; aerowarp reads a file of one"):
+        N._mode_tables(op2, path, 1)
     for sub, fe in enumerate(fes, start=1):
         model = read_nastran_modes(path, subcase=sub,
                                    generalized_masses=list(fe.generalized_masses))
@@ -352,24 +364,29 @@ def test_an_eigenvalue_table_of_other_modes_is_not_taken(tmp_path, monkeypatch):
     op2 = read_op2_geom(str(path), debug=None)
     n = fes[1].n_modes
     lama = RealEigenvalues("aerowarp plate FE", "LAMA", nmodes=n)
-    lama.mode[:] = np.arange(1, n + 1)
-    lama.eigenvalues[:] = fes[1].frequencies ** 2            # subcase 2's
-    lama.radians[:] = fes[1].frequencies
-    lama.generalized_mass[:] = 7.0
+    lama.mode[:] = np.arange(n, 0, -1)                        # stored last mode first
+    lama.eigenvalues[:] = fes[1].frequencies[::-1] ** 2       # subcase 2's
+    lama.radians[:] = fes[1].frequencies[::-1]
+    lama.generalized_mass[:] = 4.0 + lama.mode                # mode m: 4 + m
     op2.eigenvalues["aerowarp plate FE"] = lama
     import aerowarp.structure.nastran as N
     table = N._mode_tables(op2, path, 1)
     assert N._eigenvalue_table(op2, table, list(range(n))) == (None, None)
     table = N._mode_tables(op2, path, 2)
     found, at = N._eigenvalue_table(op2, table, list(range(n)))
-    assert found is lama and at == list(range(n))
+    assert found is lama and at == list(range(n - 1, -1, -1))
     # the whole read, on this file with its LAMA: subcase 2 takes LAMA's masses, subcase 1
     # asks for its own
     _, read_bdf = N._pynastran()
     monkeypatch.setattr(N, "_pynastran", lambda: (lambda *a, **k: op2, read_bdf))
     model = read_nastran_modes(path, subcase=2)
-    np.testing.assert_allclose(model.generalized_masses, 7.0)
+    np.testing.assert_allclose(model.generalized_masses, 4.0 + np.arange(1, n + 1))
     np.testing.assert_allclose(model.frequencies, fes[1].frequencies, rtol=1e-6)
+    model = read_nastran_modes(path, subcase=2, mode_numbers=[4, 2])
+    np.testing.assert_allclose(model.generalized_masses, [8.0, 6.0])
+    np.testing.assert_allclose(model.frequencies, fes[1].frequencies[[3, 1]], rtol=1e-6)
+    np.testing.assert_allclose(model.shapes, fes[1].shapes[[3, 1]],
+                               atol=1e-6 * np.abs(fes[1].shapes).max())
     with pytest.raises(ModalFormatError, match="no real eigenvalue table .LAMA. of these modes"):
         read_nastran_modes(path, subcase=1)
     with pytest.raises(ModalFormatError, match="carries its generalized masses"):

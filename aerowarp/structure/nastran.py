@@ -70,13 +70,17 @@ def _mode_tables(op2, path, subcase=None):
     if subcase is not None:
         tables = [t for t in tables if int(t.isubcase) == subcase]
         if not tables:
-            raise ModalFormatError(f"{path}: has no subcase {subcase}; its subcases with "
-                                   f"real eigenvectors are {subcases}")
+            raise ModalFormatError(f"{path}: has no subcase {subcase} (structure.subcase); "
+                                   f"its subcases with real eigenvectors are {subcases}")
+    left = sorted({int(t.isubcase) for t in tables})
+    if len(left) > 1:
+        raise ModalFormatError(f"{path}: holds real eigenvectors of the subcases {left}; "
+                               "choose one with structure.subcase (e.g. the symmetric and "
+                               "the antisymmetric root conditions of a half-span model)")
     if len(tables) > 1:
-        raise ModalFormatError(f"{path}: holds real eigenvectors of {len(tables)} subcases "
-                               f"{subcases}; choose one with structure.subcase (e.g. the "
-                               "symmetric and the antisymmetric root conditions of a "
-                               "half-span model)")
+        names = ", ".join(str(t.table_name) for t in tables)
+        raise ModalFormatError(f"{path}: holds {len(tables)} real eigenvector tables ({names}) "
+                               f"of subcase {left[0]}; aerowarp reads a file of one")
     return tables[0]
 
 
@@ -93,8 +97,9 @@ def _eigenvalue_table(op2, table, index):
         if not all(m in lmodes for m in numbers):
             continue
         at = [int(np.flatnonzero(lmodes == m)[0]) for m in numbers]
+        # (rad/s)^2; the absolute floor lets round-off stand for a zero eigenvalue
         if np.allclose(np.asarray(lama.eigenvalues, dtype=float)[at], eig, rtol=1e-5,
-                       atol=1e-6 * max(float(np.abs(eig).max()), 1e-300)):
+                       atol=1e-6 * max(float(np.abs(eig).max()), 1.0)):
             return lama, at
     return None, None
 
