@@ -222,9 +222,12 @@ def aeroelastic_cost(devices, reps, subiterations: int = 12):
     in every CHUNK steps, as march() runs it; and step() one at a time, a look each
     step) and by the NumPy integrator between two flow steps (the baseline, 0.3.0's
     step)."""
+    import warnings
+
     import numpy as np
 
-    from aerowarp.aeroelastic import CHUNK, from_case
+    from aerowarp.aeroelastic import CHUNK, FarFieldTooCoarseWarning, from_case
+    warnings.simplefilter("ignore", FarFieldTooCoarseWarning)   # a timing, not a result
     text = case_text(1.0).replace("[flow]", "[flow]\nvelocity = 250.0\ndensity = 0.4")
     text = text.replace('span = "half"', 'span = "full"') + PLATE
     case = parse_case(text, "bench_aeroelastic.toml")
