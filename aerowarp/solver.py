@@ -535,6 +535,12 @@ class FlowSolver:
         src.g, src.theta = self.tsp_grid, self.theta
         if hasattr(src, "ts"):
             src.ts = self.scheme
+        if hasattr(src, "line_i"):
+            nx, ny, _ = self.shape
+            if getattr(self, "_line_i", None) is None:
+                self._line_i = wp.array(np.repeat(np.arange(nx, dtype=np.int32), ny),
+                                        dtype=wp.int32, device=self.device)
+            src.line_i = self._line_i
         return src
 
     def _same_device(self, array, name: str) -> None:

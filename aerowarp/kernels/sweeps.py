@@ -174,12 +174,13 @@ def _make_z_source(transposed: bool):
             g: TSPGrid
             theta: wp.array(dtype=f64)
             ts: wp.array(dtype=f64)  # the time scheme: ts[TS_NONREFLECT] = M a0 / dt or 0
+            line_i: wp.array(dtype=wp.int32)  # i of line i*ny + j (no division per unknown)
 
         @wp.func
         def z_line_abc(s: ZSweep, line: int, m: int):
             ny = s.g.y.shape[0]
             nx = s.g.xi.shape[0]
-            i = line // ny
+            i = s.line_i[line]
             j = line - i * ny
             lo = f64(0.0)
             hi = f64(0.0)
@@ -192,11 +193,13 @@ def _make_z_source(transposed: bool):
                         th = s.theta[j] * s.g.chord[j] * s.g.body_zcut[i, j, m]
                 lo = th * s.g.inv_hz[m]
                 hi = th * s.g.inv_hz[m + 1]
-                if s.g.mask[i, j] == MASK_WING:
-                    if m == s.g.k_upper:
-                        lo = f64(0.0)
-                    if m + 1 == s.g.k_upper:
-                        hi = f64(0.0)
+                ku = s.g.k_upper
+                if m == ku or m + 1 == ku:   # (the mask read on the cut's planes only)
+                    if s.g.mask[i, j] == MASK_WING:
+                        if m == ku:
+                            lo = f64(0.0)
+                        if m + 1 == ku:
+                            hi = f64(0.0)
                 if m == 0 or m == s.g.z.shape[0] - 1:
                     # phi_t's and the backward phi_x's own-point parts (supersonic)
                     extra = th * (s.ts[TS_NONREFLECT]
