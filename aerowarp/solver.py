@@ -243,7 +243,7 @@ class FlowSolver:
     # run away at large theta, see docs/flow-solver.md).
     SWEEP_ORDER = (2, 1, 0)
     # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
-    # thread walking each line; '' (Thomas everywhere): slower on an H100 on every grid
+    # thread walking each line; "" (Thomas everywhere): no faster on an H100 on any grid
     # measured (docs/benchmarks/step_h100.txt)
     PCR_AXES = ""
     # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
