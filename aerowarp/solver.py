@@ -226,8 +226,8 @@ class FlowSolver:
     diagonals in one pass of k-lanes marching in x (:mod:`.kernels.march`; the same
     numbers to the bit, about three times faster on one CPU thread; default
     :attr:`LANE_MARCH`, None: on the CPU where nz has a lane width); an int gives the
-    lanes a thread on any device (1 on a GPU: a thread an x-line). ``pcr_axes``: the sweeps ('x', 'y', 'z') solved by
-    parallel cyclic reduction (default :attr:`PCR_AXES`). ``line_precision``: 'float64'
+    lanes a thread on any device (1 on a GPU: a thread an x-line). ``pcr_axes``: the
+    sweeps ('x', 'y', 'z') solved by parallel cyclic reduction (default :attr:`PCR_AXES`). ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`).
     """
 
@@ -377,6 +377,8 @@ class FlowSolver:
         if self.z_transposed:
             self.rhs_t, self.scratch_t = (zeros((nz, nx, ny), self.line_dtype)
                                           for _ in range(2))
+        # the i of each z-line i*ny + j (the z sweeps' coefficients: no division per unknown)
+        self.line_i = arr(np.repeat(np.arange(nx, dtype=np.int32), ny), wp.int32)
         self.iteration_launches = self._build_iteration()
 
         self.time_step: TimeStep | None = None
@@ -536,11 +538,7 @@ class FlowSolver:
         if hasattr(src, "ts"):
             src.ts = self.scheme
         if hasattr(src, "line_i"):
-            nx, ny, _ = self.shape
-            if getattr(self, "_line_i", None) is None:
-                self._line_i = wp.array(np.repeat(np.arange(nx, dtype=np.int32), ny),
-                                        dtype=wp.int32, device=self.device)
-            src.line_i = self._line_i
+            src.line_i = self.line_i
         return src
 
     def _same_device(self, array, name: str) -> None:

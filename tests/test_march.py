@@ -58,6 +58,18 @@ def _outputs(s):
     return [x.numpy().copy() for x in (s.rhs, s.res, s.a, s.b, s.c)]
 
 
+def _point_reference(s, seed, unsteady):
+    """The point kernels' outputs from a random state (returned); then the outputs set to
+    NaN, so that what the kernel under test does not write shows."""
+    _fill(s, np.random.default_rng(seed), unsteady)
+    residual_launch(s, "point")()
+    x_diagonals_launch(s, "point")()
+    ref = _outputs(s)
+    for x in (s.rhs, s.res, s.a, s.b, s.c):
+        x.fill_(np.nan)
+    return ref
+
+
 @pytest.mark.parametrize("unsteady", [False, True], ids=["steady", "unsteady"])
 @pytest.mark.parametrize("name", list(CONFIGS))
 def test_lane_march_equals_point_kernels(name, unsteady):
@@ -66,13 +78,7 @@ def test_lane_march_equals_point_kernels(name, unsteady):
     assert s.lane_width == lane_width(s.shape[2]) > 0
     if width is not None:
         assert s.lane_width == width
-    rng = np.random.default_rng(11)
-    _fill(s, rng, unsteady)
-    residual_launch(s, "point")()
-    x_diagonals_launch(s, "point")()
-    ref = _outputs(s)
-    for x in (s.rhs, s.res, s.a, s.b, s.c):
-        x.fill_(np.nan)
+    ref = _point_reference(s, 11, unsteady)
     residual_launch(s, "solver")()
     got = _outputs(s)
     for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, got):
@@ -92,12 +98,7 @@ def test_fused_point_kernel_equals_the_two(device):
     from aerowarp.kernels import residual as KR
     s = FlowSolver(parse_case(BODY_CASE), build_grid(parse_case(BODY_CASE)), device=device,
                    graphs=False)
-    _fill(s, np.random.default_rng(5), True)
-    residual_launch(s, "point")()
-    x_diagonals_launch(s, "point")()
-    ref = _outputs(s)
-    for x in (s.rhs, s.res, s.a, s.b, s.c):
-        x.fill_(np.nan)
+    ref = _point_reference(s, 5, True)
     st = s.state
     wp.launch(KR.residual_x_diagonals_kernel, dim=s.shape, inputs=[
         st.phi, st.phi_n, st.phi_n1, st.phi_n2, s.tsp_grid, s.coef, s.scheme, s.w_up, s.w_lo,
@@ -125,12 +126,7 @@ def test_lane_march_of_given_lanes_equals_point_kernels(device, width):
     case = parse_case(BODY_CASE)
     s = FlowSolver(case, build_grid(case), device=device, graphs=False, lane_march=width)
     assert s.lane_width == width
-    _fill(s, np.random.default_rng(7), True)
-    residual_launch(s, "point")()
-    x_diagonals_launch(s, "point")()
-    ref = _outputs(s)
-    for x in (s.rhs, s.res, s.a, s.b, s.c):
-        x.fill_(np.nan)
+    ref = _point_reference(s, 7, True)
     residual_launch(s, "solver")()
     for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, _outputs(s)):
         if device == "cpu":

@@ -4,8 +4,9 @@ What is read (docs/structure.md, "Nastran modes"):
 
 - the real eigenvectors of one subcase (``subcase`` picks one of several; OUGV1 or
   BOPHIG; a table of displacements of a real-eigenvalue analysis, as pyNastran's own
-  writer leaves them, is taken too): of each GRID point its z translation T3 and its rotations R1, R2, in the basic system
-  (x aft, y to the right wing tip, z up: aerowarp's axes);
+  writer leaves them, is taken too): of each GRID point its z translation T3 and its
+  rotations R1, R2, in the basic system (x aft, y to the right wing tip, z up:
+  aerowarp's axes);
 - the GRID points' positions from the OP2 file's geometry (PARAM,POST,-1) or from the
   bulk data file given as ``geometry``;
 - the frequencies and generalized masses from the real eigenvalue table (LAMA) whose
@@ -140,14 +141,15 @@ def _merge(points, shapes, slopes, extent):
                                          return_inverse=True, return_counts=True)
     if count.max() == 1:
         return points, shapes, slopes
+    order = np.argsort(first)          # the groups in the file's order
     rank = np.empty_like(first)
-    rank[np.argsort(first)] = np.arange(first.size)
+    rank[order] = np.arange(first.size)
     group = rank[inverse.ravel()]
 
     def mean(a):               # over the points of a group, the point axis 1 of (k, m, ...)
         s = np.zeros((a.shape[0], first.size) + a.shape[2:])
         np.add.at(s, (slice(None), group), a)
-        return s / count[np.argsort(first)].reshape((1, -1) + (1,) * (a.ndim - 2))
+        return s / count[order].reshape((1, -1) + (1,) * (a.ndim - 2))
     return mean(points.T[..., None])[..., 0].T, mean(shapes), mean(slopes)
 
 
