@@ -228,7 +228,9 @@ class FlowSolver:
     :attr:`LANE_MARCH`, None: on the CPU where nz has a lane width); an int gives the
     lanes a thread on any device (1 on a GPU: a thread an x-line). ``pcr_axes``: the
     sweeps ('x', 'y', 'z') solved by parallel cyclic reduction (default :attr:`PCR_AXES`). ``line_precision``: 'float64'
-    or 'float32' for the line solves (default :attr:`LINE_PRECISION`).
+    or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
+    rows a GPU line solve reads ahead of its recurrence (default
+    ``LinePlan.GPU_CHUNK``; 0: none, one memory wait a row; on the CPU only when given).
     """
 
     # Steady march defaults. They set how fast the iteration converges, not what it
@@ -284,7 +286,8 @@ class FlowSolver:
 
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
                  graphs: bool | None = None, lane_march: bool | int | None = None,
-                 pcr_axes: str | None = None, line_precision: str | None = None):
+                 pcr_axes: str | None = None, line_precision: str | None = None,
+                 line_chunk: int | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -296,6 +299,10 @@ class FlowSolver:
         self.shape = (nx, ny, nz)
         dev = self.device
         self.use_graphs = True if graphs is None else bool(graphs)
+        if line_chunk is not None and (not isinstance(line_chunk, numbers.Integral)
+                                       or isinstance(line_chunk, bool) or line_chunk < 0):
+            raise ValueError(f"line_chunk = {line_chunk!r}: the rows read ahead, an int >= 0")
+        self.line_chunk = line_chunk
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
         if set(self.pcr_axes) - set("xyz"):
             raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
@@ -457,7 +464,7 @@ class FlowSolver:
                 continue
             pcr = "xyz"[axis] in self.pcr_axes
             if axis == 2 and self.z_transposed and not pcr:  # PCR reads z-lines coalesced
-                plan = plan_lines((nz, nx, ny), 0, lt, dev)
+                plan = plan_lines((nz, nx, ny), 0, lt, dev, chunk=self.line_chunk)
                 d, sc = (plan.view(line_view(q, 0)) for q in (self.rhs_t, self.scratch_t))
                 source = KS.z_sweep_source_transposed
                 src = self._sweep_struct(source, plan)
@@ -469,7 +476,7 @@ class FlowSolver:
                 sweeps.append(("z-lines (T)", z_route))
                 continue
             plan = (PCRSolve(line_view(self.rhs_l, axis).shape, lt, dev) if pcr
-                    else plan_lines(sh, axis, lt, dev))
+                    else plan_lines(sh, axis, lt, dev, chunk=self.line_chunk))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
             if axis == 0:
                 v = [plan.view(line_view(q, axis)) for q in (self.a_l, self.b_l, self.c_l)]
@@ -490,10 +497,16 @@ class FlowSolver:
                 self.rhs, self.a, self.b, self.c, self.rhs_l, self.a_l, self.b_l, self.c_l],
                 device=dev)))
         out += sweeps
+        if self.line_dtype != wp.float32 and not self.lane_width:   # one launch for both
+            out.append(("update + downstream", lambda: wp.launch(
+                KT.update_downstream_kernel, dim=sh, inputs=[
+                    s.phi, self.rhs, s.phi_n, s.phi_n1, g, self.scheme, s.counters],
+                device=dev)))
+        else:
+            out += [("update", self._update_launch()),
+                    ("downstream", lambda: wp.launch(KF.downstream_kernel, dim=(ny, nz), inputs=[
+                        s.phi, s.phi_n, s.phi_n1, g, self.scheme], device=dev))]
         out += [
-            ("update", self._update_launch()),
-            ("downstream", lambda: wp.launch(KF.downstream_kernel, dim=(ny, nz), inputs=[
-                s.phi, s.phi_n, s.phi_n1, g, self.scheme], device=dev)),
             ("wake", lambda: wp.launch(KC.wake_kernel, dim=ny, inputs=[
                 s.phi, g, self.scheme, self.w_up, self.w_lo, s.gam_n, s.gam_n1, self.i_te, s.gam,
                 s.gam_te], device=dev)),

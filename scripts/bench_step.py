@@ -11,13 +11,16 @@ transonic switch is live.
     python scripts/bench_step.py --batch 1,8,32 [--devices ...]
 
 On the CPU the lane march (aerowarp/kernels/march.py) is timed beside the point kernels;
-on a GPU the Thomas line solves beside parallel cyclic reduction, float32 lines and the
-residual march with one or two k-lanes a thread (``--forms`` picks some).
+on a GPU the Thomas line solves (rows read ahead in chunks of 8, the default) beside
+unchunked ones and chunks of 4 and 16, z-lines in place, parallel cyclic reduction,
+float32 lines and the residual march with one or two k-lanes a thread (``--forms``
+picks some).
 ``--batch``: coupled steps of B members marched together (a stream a member on a GPU),
 us per case-step and per case-iteration.
 
 Prints ns per grid point per iteration, split by kernel (FlowSolver.iteration_launches,
-the list iterate() runs), for each device; also the whole iteration replayed from a
+the list iterate() runs, each timed inside a graph of its own: no launch cost), for each
+device; also the whole iteration replayed from a
 captured graph (a CUDA graph, or Warp's CPU graph: no Python launch cost). Baseline in
 the same run: a plain device copy of one field (the memory-bandwidth floor of touching
 every point once).
@@ -86,6 +89,27 @@ def kernels_of(s: FlowSolver):
     return s.iteration_launches
 
 
+def in_graph_times(s: FlowSolver, reps: int):
+    """Seconds of each launch of an iteration as it runs inside a graph: each captured
+    REPEATS times on its own and replayed (a single timed launch on a GPU is mostly the
+    host's launch and wait, tens of us, which a graph does not pay). The state is put
+    back after each (repeated updates would drift it)."""
+    dev = s.device
+    repeats = 20 if wp.get_device(dev).is_cuda else 1
+    saved = s.save_state()
+    rhs = wp.clone(s.rhs)
+    out = []
+    for name, fn in kernels_of(s):
+        fn()
+        with wp.ScopedCapture(device=dev) as cap:
+            for _ in range(repeats):
+                fn()
+        out.append((name, best_time(lambda: wp.capture_launch(cap.graph), reps, dev) / repeats))
+        s.load_state(saved)
+        wp.copy(s.rhs, rhs)
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--devices", default=None)
@@ -133,7 +157,11 @@ def main():
                   ("float32 lines", dict(pcr_axes="", line_precision="float32")),
                   ("pcr xyz float32", dict(pcr_axes="xyz", line_precision="float32")),
                   # the residual march with a thread an x-line (every face once) or two
-                  ("lane march 1", dict(lane_march=1)), ("lane march 2", dict(lane_march=2))])
+                  ("lane march 1", dict(lane_march=1)), ("lane march 2", dict(lane_march=2)),
+                  # the line solves' rows read ahead of the recurrence (default
+                  # LinePlan.GPU_CHUNK), none or others; z-lines in place (no transposes)
+                  ("unchunked lines", dict(line_chunk=0)), ("chunk 4", dict(line_chunk=4)),
+                  ("chunk 16", dict(line_chunk=16)), ("z in place", dict(z_transposed=False))])
         if args.forms:
             wanted = [f.strip() for f in args.forms.split(",")]
             unknown = set(wanted) - {f for f, _ in forms}
@@ -150,7 +178,7 @@ def main():
             for form, kw in forms:
                 s = FlowSolver(case, grid, device=dev, **kw)
                 s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
-                rows = [(name, best_time(fn, args.reps, dev) / n * 1e9) for name, fn in kernels_of(s)]
+                rows = [(name, t / n * 1e9) for name, t in in_graph_times(s, args.reps)]
                 total = sum(t for _, t in rows)
                 whole = best_time(s.iterate, args.reps, dev) / n * 1e9
                 copy = best_time(lambda: wp.copy(s.scratch, s.rhs), args.reps, dev) / n * 1e9

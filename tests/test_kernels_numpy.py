@@ -90,7 +90,8 @@ def test_begin_step_and_update_kernels(solver):
     s.state.counters.assign(np.array([3, 7, 5, 0], dtype=np.int32))
     d = rng.standard_normal(s.shape)
     s.rhs.assign(d)
-    dict(s.iteration_launches)["update"]()
+    wp.launch(KT.update_kernel, dim=s.shape, inputs=[s.phi, s.rhs, s.state.counters],
+              device=s.device)
     np.testing.assert_allclose(s.phi.numpy(), lv[0] + d, rtol=1e-15)
     c = s.state.counters.numpy()
     assert (c[CT_ITER], c[CT_SUB]) == (4, 6)  # one more than before the update
@@ -131,7 +132,8 @@ def test_downstream_kernel(solver):
     lv = _randomize(s, rng)
     dt = 0.2
     s.set_time_weights(BDF2, dt)
-    dict(s.iteration_launches)["downstream"]()
+    wp.launch(KF.downstream_kernel, dim=s.shape[1:], inputs=[
+        s.phi, s.phi_n, s.phi_n1, s.tsp_grid, s.scheme], device=s.device)
     a = BDF2["a"]
     g = s.grid
     q = 1.0 / ((g.xi[-1] - g.xi[-2]) * g.chord)[:, None]
@@ -293,3 +295,27 @@ def test_harmonic_motion_and_accumulate_kernels(device):
     np.testing.assert_allclose(a[1], -0.25 * math.sin(ph) * cu, rtol=1e-14)
     np.testing.assert_allclose(a[2], 0.25 * math.cos(ph) * cl, rtol=1e-14)
     np.testing.assert_allclose(a[3], -0.25 * math.sin(ph) * cl, rtol=1e-14)
+
+
+def test_update_downstream_kernel_is_update_then_downstream(solver):
+    """The fused launch (a GPU's, and the CPU's point path) gives the two kernels' numbers
+    to the bit, the iteration counted once."""
+    s = solver
+    rng = np.random.default_rng(4)
+    lv = _randomize(s, rng)
+    d = rng.standard_normal(s.shape)
+    s.set_time_weights(BDF2, 0.2)
+    s.rhs.assign(d)
+    s.state.counters.assign(np.array([3, 7, 5, 0], dtype=np.int32))
+    wp.launch(KT.update_kernel, dim=s.shape, inputs=[s.phi, s.rhs, s.state.counters],
+              device=s.device)
+    wp.launch(KF.downstream_kernel, dim=s.shape[1:], inputs=[
+        s.phi, s.phi_n, s.phi_n1, s.tsp_grid, s.scheme], device=s.device)
+    ref, ref_counters = s.phi.numpy(), s.state.counters.numpy()
+    s.phi.assign(lv[0])
+    s.state.counters.assign(np.array([3, 7, 5, 0], dtype=np.int32))
+    wp.launch(KT.update_downstream_kernel, dim=s.shape, inputs=[
+        s.phi, s.rhs, s.phi_n, s.phi_n1, s.tsp_grid, s.scheme, s.state.counters],
+        device=s.device)
+    np.testing.assert_array_equal(s.phi.numpy(), ref)
+    np.testing.assert_array_equal(s.state.counters.numpy(), ref_counters)

@@ -65,6 +65,29 @@ def test_lines_match_dense_solve(device, dtype, axis, shape, lanes):
     assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
 
 
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("shape,chunk", [((9, 7, 6), 8), ((1, 2, 3), 8), ((82, 3, 2), 8),
+                                         ((5, 33, 4), 4), ((17, 5, 3), 1), ((16, 3, 16), 8)])
+def test_chunked_lines_match_dense_and_the_plain_kernel(device, axis, shape, chunk):
+    """A thread a line reading ``chunk`` rows ahead (the GPU default): line lengths 1 to
+    82, multiples of the chunk and not, in place; the same arithmetic as the plain
+    thread-per-line kernel, so the same numbers (to the bit on the CPU, where no
+    contraction differs)."""
+    a, b, c, d = random_systems(shape, seed=30 + axis)
+    ref = dense_solution(a, b, c, d, axis)
+    arrays = [wp.array(q, dtype=wp.float64, device=device) for q in (a, b, c, d)]
+    scratch = wp.zeros(shape, dtype=wp.float64, device=device)
+    plain = wp.zeros(shape, dtype=wp.float64, device=device)
+    solve_lines(*arrays[:3], arrays[3], plain, scratch, axis, lanes=1, chunk=0)
+    solve_lines(*arrays, arrays[3], scratch, axis, lanes=1, chunk=chunk)   # x is d
+    got = arrays[3].numpy()
+    assert np.max(np.abs(got - ref)) <= 1e-12 * np.max(np.abs(ref))
+    if wp.get_device(device).is_cpu:
+        assert np.array_equal(got, plain.numpy())
+    else:
+        assert np.max(np.abs(got - plain.numpy())) <= 1e-14 * np.max(np.abs(ref))
+
+
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
 @pytest.mark.parametrize("axis", [0, 1, 2])
 @pytest.mark.parametrize("shape", [(9, 7, 6), (1, 2, 3), (82, 3, 2), (5, 33, 4)])

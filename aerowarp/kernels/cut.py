@@ -11,7 +11,10 @@ import warp as wp
 
 from .structs import MASK_WAKE, MASK_WING, TS_A0, TS_A1, TS_A2, TS_RELAX, TSPGrid, f64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options({"enable_backward": False, "max_unroll": 64})
+WAKE_CHUNK = 8   # wake points whose inputs a thread loads before marching through them
+_Chunk = wp.types.vector(length=WAKE_CHUNK, dtype=f64)
+_ChunkInt = wp.types.vector(length=WAKE_CHUNK, dtype=wp.int32)
 
 
 @wp.func
@@ -95,29 +98,42 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
     prev_g = gte
     prev2_x = x1
     prev2_g = gte
-    for i in range(it + 1, nx):
-        if g.mask[i, j] != MASK_WAKE:
-            continue
-        xi_i = g.xi[i]
-        # second-order backward difference on the non-uniform points (prev2, prev, i)
-        h1 = xi_i - prev_x
-        h2 = prev_x - prev2_x
-        cg = (f64(2.0) * h1 + h2) / (h1 * (h1 + h2))
-        cp = -(h1 + h2) / (h1 * h2)
-        cpp = h1 / (h2 * (h1 + h2))
-        if i == it + 1:
-            cg = f64(1.0) / h1
-            cp = -f64(1.0) / h1
-            cpp = f64(0.0)
-        # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0
-        num = -(a1 * gam_n[i, j] + a2 * gam_n1[i, j]) - (cp * prev_g + cpp * prev2_g) / c
-        den = a0 + cg / c
-        gi = num / den
-        gam[i, j] = gi
-        prev2_x = prev_x
-        prev2_g = prev_g
-        prev_x = xi_i
-        prev_g = gi
+    # the recurrence runs through WAKE_CHUNK points whose inputs are loaded first (a
+    # load after the previous point's store would wait on memory at every point)
+    mv = _ChunkInt()
+    xv = _Chunk()
+    gnv = _Chunk()
+    gn1v = _Chunk()
+    for i0 in range(it + 1, nx, WAKE_CHUNK):
+        for q in range(WAKE_CHUNK):
+            il = wp.min(i0 + q, nx - 1)
+            mv[q] = g.mask[il, j]
+            xv[q] = g.xi[il]
+            gnv[q] = gam_n[il, j]
+            gn1v[q] = gam_n1[il, j]
+        for q in range(WAKE_CHUNK):
+            i = i0 + q
+            if i < nx and mv[q] == MASK_WAKE:
+                xi_i = xv[q]
+                # second-order backward difference on the non-uniform points (prev2, prev, i)
+                h1 = xi_i - prev_x
+                h2 = prev_x - prev2_x
+                cg = (f64(2.0) * h1 + h2) / (h1 * (h1 + h2))
+                cp = -(h1 + h2) / (h1 * h2)
+                cpp = h1 / (h2 * (h1 + h2))
+                if i == it + 1:
+                    cg = f64(1.0) / h1
+                    cp = -f64(1.0) / h1
+                    cpp = f64(0.0)
+                # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0
+                num = -(a1 * gnv[q] + a2 * gn1v[q]) - (cp * prev_g + cpp * prev2_g) / c
+                den = a0 + cg / c
+                gi = num / den
+                gam[i, j] = gi
+                prev2_x = prev_x
+                prev2_g = prev_g
+                prev_x = xi_i
+                prev_g = gi
 
 
 @wp.kernel

@@ -42,12 +42,21 @@ def outer_flux_term(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
     return out
 
 
+@wp.func
+def downstream_value(phi_inner: f64, phi_n: wp.array3d(dtype=f64),
+                     phi_n1: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
+                     j: int, k: int):
+    """phi at i = nx-1 from phi_t + phi_x = 0 given phi at nx-2 (``phi_inner``)."""
+    i = phi_n.shape[0] - 1
+    q = g.inv_hx[i] / g.chord[j]
+    num = q * phi_inner - (ts[TS_A1] * phi_n[i, j, k] + ts[TS_A2] * phi_n1[i, j, k])
+    return num / (ts[TS_A0] + q)
+
+
 @wp.kernel
 def downstream_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
                       phi_n1: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64)):
     """phi_t + phi_x = 0 at i = nx-1 given the interior (phi_x = 0 for steady flow)."""
     j, k = wp.tid()
     i = phi.shape[0] - 1
-    q = g.inv_hx[i] / g.chord[j]
-    num = q * phi[i - 1, j, k] - (ts[TS_A1] * phi_n[i, j, k] + ts[TS_A2] * phi_n1[i, j, k])
-    phi[i, j, k] = num / (ts[TS_A0] + q)
+    phi[i, j, k] = downstream_value(phi[i - 1, j, k], phi_n, phi_n1, g, ts, j, k)

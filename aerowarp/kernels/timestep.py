@@ -14,7 +14,8 @@ import functools
 import warp as wp
 
 from .structs import (CT_ITER, CT_REST, CT_STEP, CT_SUB, TS_A0, TS_ALPHA_P, TS_B0, TS_DT, TS_FIRST,
-                      TS_NONREFLECT, TS_NSEQ, TS_OUTER_M, TS_REGULAR, TSPCoef, f64)
+                      TS_NONREFLECT, TS_NSEQ, TS_OUTER_M, TS_REGULAR, TSPCoef, TSPGrid, f64)
+from .farfield import downstream_value
 
 wp.set_module_options({"enable_backward": False})
 
@@ -47,6 +48,28 @@ def update_kernel(phi: wp.array3d(dtype=f64), dphi: wp.array3d(dtype=f64),
     pseudo-time parameter)."""
     i, j, k = wp.tid()
     phi[i, j, k] = phi[i, j, k] + dphi[i, j, k]
+    if i == 0 and j == 0 and k == 0:
+        counters[CT_ITER] = counters[CT_ITER] + 1
+        counters[CT_SUB] = counters[CT_SUB] + 1
+
+
+@wp.kernel
+def update_downstream_kernel(phi: wp.array3d(dtype=f64), dphi: wp.array3d(dtype=f64),
+                             phi_n: wp.array3d(dtype=f64), phi_n1: wp.array3d(dtype=f64),
+                             g: TSPGrid, ts: wp.array(dtype=f64),
+                             counters: wp.array(dtype=wp.int32)):
+    """update_kernel then farfield.downstream_kernel in one launch (a GPU: one graph node
+    fewer). The thread of (nx-2, j, k) writes the downstream point from the value it has
+    just made (no other thread's write is read); the update at nx-1, overwritten by the
+    downstream condition, is skipped."""
+    i, j, k = wp.tid()
+    nx = phi.shape[0]
+    if i == nx - 1:
+        return
+    p = phi[i, j, k] + dphi[i, j, k]
+    phi[i, j, k] = p
+    if i == nx - 2:
+        phi[nx - 1, j, k] = downstream_value(p, phi_n, phi_n1, g, ts, j, k)
     if i == 0 and j == 0 and k == 0:
         counters[CT_ITER] = counters[CT_ITER] + 1
         counters[CT_SUB] = counters[CT_SUB] + 1

@@ -29,7 +29,9 @@ read through a vector-typed view of the same memory), so the chains overlap
 and the arithmetic is SIMD: :func:`make_vector_line_solver`. Where the lane
 axis is not a multiple of a vector width (and for axis-2 lines on the CPU),
 :func:`make_line_solver` gives each thread ``lanes`` scalar lanes, tails
-masked. On a GPU: one thread per line (``lanes = 1``).
+masked. On a GPU: one thread per line, reading a chunk of rows ahead of its
+recurrence (:func:`make_chunked_line_solver`), so a row's wait on memory is not paid
+once per unknown.
 
 Coefficients
 ------------
@@ -55,6 +57,7 @@ __all__ = [
     "second_difference_coefficients",
     "make_line_solver",
     "make_vector_line_solver",
+    "make_chunked_line_solver",
     "LinePlan",
     "PCRSolve",
     "plan_lines",
@@ -117,6 +120,9 @@ def stored_source(lane_type):
         return s.a[o, m, r], s.b[o, m, r], s.c[o, m, r]
 
     return StoredDiagonals, stored_abc
+
+
+stored_source.reads_fields = True   # (its diagonals are fields: read ahead with the rows)
 
 
 def stored_diagonals(a, b, c, lane_type):
@@ -313,6 +319,89 @@ def make_line_solver(dtype, lanes: int, along: str = "inner", masked: bool = Tru
     return wp.kernel(thomas, name=name, module="unique", module_options=_MODULE_OPTIONS)
 
 
+@functools.cache
+def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=stored_source):
+    """Thomas kernel, a thread a line, reading ``chunk`` rows ahead (GPU).
+
+    A thread's recurrence waits on memory at every row when each row's loads follow
+    the previous row's stores (the compiler cannot move a load above a store that may
+    alias it): one memory latency per unknown, twice. Here a thread first loads the
+    diagonals and right sides of ``chunk`` rows into registers, all in flight at once,
+    then runs the recurrence through them and stores; the backward sweep likewise
+    (diagonals formed on the fly, by a source without ``reads_fields``, are formed in the
+    recurrence's loop: their reads are of small cached metric arrays). The
+    arithmetic is :func:`make_line_solver`'s, in its order. Arguments and launch dim as
+    :func:`make_line_solver` with one lane (``n_outer * n_inner`` or ``n_outer``).
+    """
+    if along not in ("inner", "outer"):
+        raise ValueError(f"along must be 'inner' or 'outer', got {along!r}")
+    Struct, abc = source(dtype)
+    P = int(chunk)
+    by_inner = along == "inner"
+    # diagonals read from fields are loaded with the chunk; those formed on the fly from
+    # 1-D metrics (cached) are formed row by row, sparing the chunk's registers
+    stored = getattr(source, "reads_fields", False)
+    vec = lane_vector(dtype, P)
+    one = dtype(1.0)
+
+    def thomas_chunked(src: Struct, d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype),
+                       cp: wp.array3d(dtype=dtype)):
+        g = wp.tid()
+        n = d.shape[1]
+        o = g
+        r = int(0)
+        if wp.static(by_inner):
+            o = g // d.shape[2]
+            r = g - o * d.shape[2]
+        av = vec()
+        bv = vec()
+        cv = vec()
+        dv = vec()
+        c_prev = dtype(0.0)
+        x_prev = dtype(0.0)
+        for m0 in range(0, n, P):
+            for q in range(P):   # the loads of P rows (the last row repeated past the end)
+                m = wp.min(m0 + q, n - 1)
+                if wp.static(stored):
+                    a, b, c = abc(src, o, m, r)
+                    av[q] = a
+                    bv[q] = b
+                    cv[q] = c
+                dv[q] = d[o, m, r]
+            for q in range(P):
+                m = m0 + q
+                if m < n:
+                    if wp.static(not stored):   # formed from small (cached) metric arrays
+                        a, b, c = abc(src, o, m, r)
+                        av[q] = a
+                        bv[q] = b
+                        cv[q] = c
+                    if m == 0:
+                        rcp = one / bv[q]
+                        c_prev = cv[q] * rcp
+                        x_prev = dv[q] * rcp
+                    else:
+                        rcp = one / (bv[q] - av[q] * c_prev)
+                        c_prev = cv[q] * rcp
+                        x_prev = (dv[q] - av[q] * x_prev) * rcp
+                    cp[o, m, r] = c_prev
+                    x[o, m, r] = x_prev
+        # backward: x[m] -= cp[m] x[m+1], m = n-2 .. 0, P rows loaded at a time
+        for mm0 in range(0, n - 1, P):
+            for q in range(P):
+                m = wp.max(n - 2 - (mm0 + q), 0)
+                av[q] = x[o, m, r]
+                cv[q] = cp[o, m, r]
+            for q in range(P):
+                m = n - 2 - (mm0 + q)
+                if m >= 0:
+                    x_prev = av[q] - cv[q] * x_prev
+                    x[o, m, r] = x_prev
+
+    name = f"thomas_chunked_{abc.key}_{dtype.__name__}_p{P}_{along}"
+    return wp.kernel(thomas_chunked, name=name, module="unique", module_options=_MODULE_OPTIONS)
+
+
 def scalar_launch_dim(view_shape, lanes: int, along: str) -> int:
     n_outer, _, n_inner = view_shape
     if along == "outer":
@@ -412,18 +501,32 @@ class PCRSolve:
 class LinePlan:
     """How the lines of a line view are solved on a device (chosen once, reused).
 
-    ``kind`` is ``"vector"`` (``width`` lanes in a Warp vector, CPU) or
-    ``"scalar"`` (``width`` scalar lanes per thread along ``along``).
+    ``kind`` is ``"vector"`` (``width`` lanes in a Warp vector, CPU), ``"scalar"``
+    (``width`` scalar lanes per thread along ``along``) or ``"chunked"`` (a thread a
+    line reading ``chunk`` rows ahead: a GPU's default, :data:`GPU_CHUNK` rows;
+    ``chunk=0`` there gives the plain thread-per-line kernel).
     """
 
-    def __init__(self, view_shape, dtype, device, force_lanes: int | None = None):
+    GPU_CHUNK = 8
+
+    def __init__(self, view_shape, dtype, device, force_lanes: int | None = None,
+                 chunk: int | None = None):
         self.view_shape = tuple(view_shape)
         self.dtype = dtype
         self.device = wp.get_device(device)
         n_outer, _, n_inner = self.view_shape
         self.along = "outer" if n_inner == 1 else "inner"
         self.kind = "scalar"
-        if force_lanes is not None:
+        self.chunk = 0
+        if chunk is not None and chunk < 0:
+            raise ValueError(f"chunk must be >= 0 rows, got {chunk!r}")
+        if chunk and force_lanes not in (None, 1):
+            raise ValueError("a chunked plan solves one line a thread (force_lanes 1 or None)")
+        if chunk is None and force_lanes is None and self.device.is_cuda:
+            chunk = self.GPU_CHUNK
+        if chunk:
+            self.kind, self.width, self.chunk = "chunked", 1, int(chunk)
+        elif force_lanes is not None:
             self.width = int(force_lanes)
         elif self.device.is_cuda:
             self.width = 1  # one thread per line
@@ -448,6 +551,8 @@ class LinePlan:
         return lane_vector(self.dtype, self.width) if self.kind == "vector" else self.dtype
 
     def kernel(self, source=stored_source):
+        if self.kind == "chunked":
+            return make_chunked_line_solver(self.dtype, self.chunk, self.along, source)
         if self.kind == "vector":
             return make_vector_line_solver(self.dtype, self.width, self.block, source)
         return make_line_solver(self.dtype, self.width, self.along, self.masked, source)
@@ -467,14 +572,17 @@ class LinePlan:
     def describe(self) -> str:
         if self.kind == "vector":
             return f"{self.width * self.block} lines per thread ({self.width}-wide vectors)"
+        if self.kind == "chunked":
+            return f"1 line per thread, {self.chunk} rows read ahead"
         return f"{self.width} line{'s' if self.width > 1 else ''} per thread"
 
 
-def plan_lines(shape, axis: int, dtype, device, lanes: int | None = None) -> LinePlan:
+def plan_lines(shape, axis: int, dtype, device, lanes: int | None = None,
+               chunk: int | None = None) -> LinePlan:
     """The :class:`LinePlan` for lines along ``axis`` of fields of ``shape``."""
     n0, n1, n2 = shape
     view_shape = {0: (1, n0, n1 * n2), 1: (n0, n1, n2), 2: (n0 * n1, n2, 1)}[axis]
-    return LinePlan(view_shape, dtype, device, force_lanes=lanes)
+    return LinePlan(view_shape, dtype, device, force_lanes=lanes, chunk=chunk)
 
 
 _TRANSPOSED_BUFFERS = {}
@@ -490,20 +598,21 @@ def _transposed_buffers(shape, dtype, device):
 
 
 def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None,
-                method: str = "thomas"):
+                method: str = "thomas", chunk: int | None = None):
     """Solve every line along ``axis`` of the 3-D fields (stored diagonals).
 
     ``x`` may be ``d``. All arrays share shape, dtype and device. ``lanes``
     forces that many scalar lanes per thread in place (default: the device's
-    plan). On CUDA, z-lines (axis 2) are solved on transposed copies as
-    axis-0 lines, so every access is coalesced (buffers kept between calls).
+    plan); ``chunk`` the rows a thread reads ahead (:class:`LinePlan`). On CUDA, z-lines
+    (axis 2) are solved on transposed copies as axis-0 lines, so every access is
+    coalesced (buffers kept between calls).
     Convenience for tests and benchmarks; a solver keeps its plan and views.
     """
     if axis == 2 and d.device.is_cuda and lanes is None:
         ta, tb, tc, td, tx, ts = _transposed_buffers(d.shape, d.dtype, d.device)
         for src, dst in ((a, ta), (b, tb), (c, tc), (d, td)):
             transpose_last_to_first(src, dst)
-        solve_lines(ta, tb, tc, td, tx, ts, 0)
+        solve_lines(ta, tb, tc, td, tx, ts, 0, chunk=chunk)
         transpose_first_to_last(tx, x)
         return
     if method == "pcr":
@@ -511,7 +620,7 @@ def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None,
         pcr = PCRSolve(views[3].shape, d.dtype, d.device)
         pcr.launch(stored_diagonals(*views[:3], d.dtype), views[3], views[4])
         return
-    plan = plan_lines(d.shape, axis, d.dtype, d.device, lanes)
+    plan = plan_lines(d.shape, axis, d.dtype, d.device, lanes, chunk)
     v = [plan.view(line_view(q, axis)) for q in (a, b, c, d, x, scratch)]
     plan.launch(stored_diagonals(v[0], v[1], v[2], plan.lane_type), v[3], v[4], v[5])
 
