@@ -46,7 +46,7 @@ from .kernels import timestep as KT
 from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
                               TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M, TS_REGULAR,
                               TS_RELAX, TS_SIZE, TSPCoef)
-from .kernels.tridiag import (PCRSolve, line_view, plan_lines, stored_diagonals, stored_source,
+from .kernels.tridiag import (LinePlan, PCRSolve, line_view, plan_lines, stored_diagonals, stored_source,
                               transpose_first_to_last, transpose_last_to_first)
 from .metrics import device_grid, grid_metrics
 from .tangency import rigid_shapes, static_tangency
@@ -231,6 +231,9 @@ class FlowSolver:
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
     rows a GPU line solve reads ahead of its recurrence (default
     ``LinePlan.GPU_CHUNK``; 0: none, one memory wait a row; on the CPU only when given).
+    ``x_diagonals``: L_xi's diagonals 'stored' by the residual's pass and read by the
+    x-sweep, or formed 'on the fly' from phi inside the x-sweep (a GPU's default where
+    its x-lines are chunked Thomas in float64: three fields neither written nor read).
     """
 
     # Steady march defaults. They set how fast the iteration converges, not what it
@@ -287,7 +290,7 @@ class FlowSolver:
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
                  graphs: bool | None = None, lane_march: bool | int | None = None,
                  pcr_axes: str | None = None, line_precision: str | None = None,
-                 line_chunk: int | None = None):
+                 line_chunk: int | None = None, x_diagonals: str | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -386,6 +389,19 @@ class FlowSolver:
                                           for _ in range(2))
         # the i of each z-line i*ny + j (the z sweeps' coefficients: no division per unknown)
         self.line_i = arr(np.repeat(np.arange(nx, dtype=np.int32), ny), wp.int32)
+        on_the_fly_ok = (not self.lane_width and "x" not in self.pcr_axes
+                         and self.line_dtype == wp.float64 and line_chunk != 0)
+        if x_diagonals is None:
+            x_diagonals = "on the fly" if on_the_fly_ok and wp.get_device(dev).is_cuda \
+                else "stored"
+        if x_diagonals not in ("stored", "on the fly"):
+            raise ValueError(f"x_diagonals must be 'stored' or 'on the fly', got "
+                             f"{x_diagonals!r}")
+        if x_diagonals == "on the fly" and not on_the_fly_ok:
+            raise ValueError("x_diagonals = 'on the fly' needs the point residual (no "
+                             "lane_march), Thomas x-lines (no 'x' in pcr_axes) in float64 "
+                             "and line_chunk > 0")
+        self.x_diagonals = x_diagonals
         self.iteration_launches = self._build_iteration()
 
         self.time_step: TimeStep | None = None
@@ -443,9 +459,10 @@ class FlowSolver:
                 s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, co, self.scheme, self.w_up, self.w_lo, s.gam,
                 self.theta, self.rhs, self.res], device=dev)),
         ]
+        on_the_fly = self.x_diagonals == "on the fly"
         if self.lane_width:
             out[-1] = ("residual + x-diagonals", self._lane_march_launch())
-        elif wp.get_device(dev).is_cuda:   # one launch, one read of phi's neighbourhood
+        elif wp.get_device(dev).is_cuda and not on_the_fly:   # one launch, one read of phi
             out[-1] = ("residual + x-diagonals", lambda: wp.launch(
                 KR.residual_x_diagonals_kernel, dim=sh, inputs=[
                     s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, co, self.scheme, self.w_up,
@@ -478,6 +495,12 @@ class FlowSolver:
             plan = (PCRSolve(line_view(self.rhs_l, axis).shape, lt, dev) if pcr
                     else plan_lines(sh, axis, lt, dev, chunk=self.line_chunk))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
+            if axis == 0 and on_the_fly:
+                kernel = KS.make_x_sweep_from_phi(plan.chunk or LinePlan.GPU_CHUNK)
+                sweeps.append(("x-lines (L_xi from phi)", lambda kernel=kernel, d=d, sc=sc: wp.launch(
+                    kernel, dim=ny * nz, inputs=[s.phi, g, co, self.theta, self.alpha,
+                                                 self.alpha_sup, d, d, sc], device=dev)))
+                continue
             if axis == 0:
                 v = [plan.view(line_view(q, axis)) for q in (self.a_l, self.b_l, self.c_l)]
                 source, src = stored_source, stored_diagonals(*v, plan.lane_type)

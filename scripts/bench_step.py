@@ -11,8 +11,9 @@ transonic switch is live.
     python scripts/bench_step.py --batch 1,8,32 [--devices ...]
 
 On the CPU the lane march (aerowarp/kernels/march.py) is timed beside the point kernels;
-on a GPU the Thomas line solves (rows read ahead in chunks of 8, the default) beside
-unchunked ones and chunks of 4 and 16, z-lines in place, parallel cyclic reduction,
+on a GPU the Thomas line solves (rows read ahead in chunks of 8, L_xi formed from phi in
+the x-sweep: the defaults) beside L_xi stored by the residual pass, unchunked lines and
+chunks of 4 and 16, z-lines in place, parallel cyclic reduction,
 float32 lines and the residual march with one or two k-lanes a thread (``--forms``
 picks some).
 ``--batch``: coupled steps of B members marched together (a stream a member on a GPU),
@@ -160,6 +161,7 @@ def main():
                   ("lane march 1", dict(lane_march=1)), ("lane march 2", dict(lane_march=2)),
                   # the line solves' rows read ahead of the recurrence (default
                   # LinePlan.GPU_CHUNK), none or others; z-lines in place (no transposes)
+                  ("x stored", dict(x_diagonals="stored")),
                   ("unchunked lines", dict(line_chunk=0)), ("chunk 4", dict(line_chunk=4)),
                   ("chunk 16", dict(line_chunk=16)), ("z in place", dict(z_transposed=False))])
         if args.forms:

@@ -167,3 +167,49 @@ def test_lane_march_must_be_a_flag_or_lanes_dividing_nz(lanes):
     s = FlowSolver(case, grid, device="cpu", graphs=False, lane_march=np.False_)
     assert s.lane_width == 0
     assert FlowSolver(case, grid, device="cpu", graphs=False, lane_march=0).lane_width == 0
+
+
+@pytest.mark.parametrize("name", ["full span, swept, tapered", "wing-body",
+                                  "supersonic free stream"])
+@pytest.mark.parametrize("form", [dict(line_chunk=8, x_diagonals="on the fly"),
+                                  dict(line_chunk=3, x_diagonals="on the fly"),
+                                  dict(line_chunk=8, x_diagonals="stored")],
+                         ids=["x on the fly, chunk 8", "x on the fly, chunk 3", "chunk 8"])
+def test_an_iteration_of_the_gpu_forms_equals_the_stored_route(device, name, form):
+    """Five whole iterations (time terms on, the wake, the transonic switch) with L_xi
+    formed from phi inside the x-sweep and the line solves reading rows ahead in chunks
+    (a GPU's defaults) against the point kernels with stored diagonals and plain line
+    solves, from the same random state: bit for bit on the CPU, to round-off on a GPU."""
+    text, coefficients, _ = CONFIGS[name]
+    case = parse_case(text.replace('coefficients = "ames"', f'coefficients = "{coefficients}"')
+                      if coefficients else text)
+    grid = build_grid(case)
+    phis = []
+    for kw in (dict(line_chunk=0, x_diagonals="stored"), form):
+        s = FlowSolver(case, grid, device=device, graphs=False, lane_march=False, **kw)
+        assert s.x_diagonals == kw["x_diagonals"]
+        _fill(s, np.random.default_rng(13), True)
+        s.phi.assign(0.01 * s.phi.numpy())     # small: five iterations stay finite
+        for _ in range(5):
+            s.iterate()
+        phis.append(np.concatenate([s.phi.numpy().ravel(), s.gam.numpy().ravel()]))
+    assert np.abs(phis[0]).max() > 0
+    if device == "cpu":
+        np.testing.assert_array_equal(phis[1], phis[0])
+    else:
+        np.testing.assert_allclose(phis[1], phis[0], rtol=0, atol=1e-12 * np.abs(phis[0]).max())
+
+
+def test_x_diagonals_on_the_fly_needs_the_point_residual_and_thomas_lines():
+    case = parse_case(BODY_CASE)
+    grid = build_grid(case)
+    assert FlowSolver(case, grid, device="cpu", graphs=False).x_diagonals == "stored"
+    for kw in (dict(lane_march=True), dict(lane_march=False, pcr_axes="x"),
+               dict(lane_march=False, line_precision="float32"),
+               dict(lane_march=False, line_chunk=0)):
+        with pytest.raises(ValueError, match="on the fly"):
+            FlowSolver(case, grid, device="cpu", graphs=False, x_diagonals="on the fly", **kw)
+    with pytest.raises(ValueError, match="'stored' or 'on the fly'"):
+        FlowSolver(case, grid, device="cpu", graphs=False, x_diagonals="fly")
+    with pytest.raises(ValueError, match="line_chunk"):
+        FlowSolver(case, grid, device="cpu", graphs=False, line_chunk=-2)
