@@ -371,19 +371,19 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
             for q in range(P):
                 m = m0 + q
                 if m < n:
+                    a = av[q]
+                    b = bv[q]
+                    c = cv[q]
                     if wp.static(not stored):   # formed from small (cached) metric arrays
                         a, b, c = abc(src, o, m, r)
-                        av[q] = a
-                        bv[q] = b
-                        cv[q] = c
                     if m == 0:
-                        rcp = one / bv[q]
-                        c_prev = cv[q] * rcp
+                        rcp = one / b
+                        c_prev = c * rcp
                         x_prev = dv[q] * rcp
                     else:
-                        rcp = one / (bv[q] - av[q] * c_prev)
-                        c_prev = cv[q] * rcp
-                        x_prev = (dv[q] - av[q] * x_prev) * rcp
+                        rcp = one / (b - a * c_prev)
+                        c_prev = c * rcp
+                        x_prev = (dv[q] - a * x_prev) * rcp
                     cp[o, m, r] = c_prev
                     x[o, m, r] = x_prev
         # backward: x[m] -= cp[m] x[m+1], m = n-2 .. 0, P rows loaded at a time
