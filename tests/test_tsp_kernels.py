@@ -347,24 +347,12 @@ def _tridiag(lo, hi):
     return np.eye(n) + np.diag(lo + hi) - np.diag(lo[1:], -1) - np.diag(hi[:-1], 1)
 
 
-@pytest.mark.parametrize("form", ["point", "solver"])
-def test_x_diagonals_match_numpy_reference(solver, device, form):
-    """L_xi = 1 + alpha delta_back - theta N'_xi with the EO linearisation (i-2 term dropped)."""
-    s = solver
+def _x_diagonals_reference(s, phi, theta, alpha, alpha_sup):
+    """L_xi's rows (a, b, c) in NumPy from the documented formulas (i-2 term dropped),
+    identity rows on the boundaries and in the body; and whether the backward
+    (supersonic) part is present somewhere."""
     g, t = s.grid, s.coefficients
-    rng = np.random.default_rng(7)
-    phi = 0.15 * rng.standard_normal(s.shape)
-    s.phi.assign(phi)
-    s.set_time_weights(BDF2, 0.05)
     nx, ny, nz = s.shape
-    theta = 0.02 + 0.01 * np.arange(ny) / ny
-    alpha = 0.3 + 0.1 * np.arange(ny) / ny
-    alpha_sup = 0.7 * np.ones(ny)
-    s.theta.assign(theta)
-    s.alpha.assign(alpha)
-    s.alpha_sup.assign(alpha_sup)
-    x_diagonals_launch(s, form)()
-    a, b, c = s.a.numpy(), s.b.numpy(), s.c.numpy()
     ihx = np.r_[0, 1 / np.diff(g.xi), 0]
     iw = s.metrics.inv_wx
     ch = g.chord[None, :, None]
@@ -379,6 +367,7 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
         blocked = bp.inside[1:] | bp.inside[:-1]
         kappa = np.where(blocked, 0.0, kappa)
         mu = np.where(blocked, 0.0, mu)
+    a, b, c = np.zeros(s.shape), np.ones(s.shape), np.zeros(s.shape)
     for i in range(1, nx - 1):
         th, wi = theta[None, :, None], iw[i]
         near_sonic = np.minimum(fp[i], fp[i - 1]) < 0.5 * abs(t.E)
@@ -388,12 +377,51 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
         rb = 1 + al + th * (kappa[i] + kappa[i - 1]) * wi - th * mu[i - 1] * wi
         if bp is not None:  # interior points: identity rows
             ra, rb, rc = (np.where(bp.inside[i][None], v0, q) for v0, q in ((0.0, ra), (1.0, rb), (0.0, rc)))
-        np.testing.assert_allclose(a[i], ra[0], rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(b[i], rb[0], rtol=1e-12)
-        np.testing.assert_allclose(c[i], rc[0], rtol=1e-12, atol=1e-14)
+        a[i], b[i], c[i] = ra[0], rb[0], rc[0]
+    return a, b, c, bool(np.any(mu != 0))
+
+
+@pytest.mark.parametrize("form", ["point", "solver", "x-sweep from phi"])
+def test_x_diagonals_match_numpy_reference(solver, device, form):
+    """L_xi = 1 + alpha delta_back - theta N'_xi with the EO linearisation (i-2 term
+    dropped): the stored diagonals against the NumPy rows; where the x-sweep forms them
+    from phi itself (a GPU's default, and the form asked for), its solution against a
+    dense solve of the NumPy rows."""
+    s = solver
+    if form == "x-sweep from phi":
+        s = FlowSolver(s.case, s.grid, device=device, lane_march=False, line_chunk=8,
+                       x_diagonals="on the fly")
+    rng = np.random.default_rng(7)
+    phi = 0.15 * rng.standard_normal(s.shape)
+    s.phi.assign(phi)
+    s.set_time_weights(BDF2, 0.05)
+    nx, ny, nz = s.shape
+    theta = 0.02 + 0.01 * np.arange(ny) / ny
+    alpha = 0.3 + 0.1 * np.arange(ny) / ny
+    alpha_sup = 0.7 * np.ones(ny)
+    s.theta.assign(theta)
+    s.alpha.assign(alpha)
+    s.alpha_sup.assign(alpha_sup)
+    ra, rb, rc, supersonic = _x_diagonals_reference(s, phi, theta, alpha, alpha_sup)
+    assert supersonic   # the backward (supersonic) part is present somewhere in this field
+    if form != "point" and s.x_diagonals == "on the fly":
+        d = rng.standard_normal(s.shape)
+        s.rhs.assign(d)
+        dict(s.iteration_launches)["x-lines (L_xi from phi)"]()
+        got = s.rhs.numpy()
+        ref = np.empty_like(d)
+        for j in range(ny):
+            for k in range(nz):
+                m = np.diag(rb[:, j, k]) + np.diag(ra[1:, j, k], -1) + np.diag(rc[:-1, j, k], 1)
+                ref[:, j, k] = np.linalg.solve(m, d[:, j, k])
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
+        return
+    x_diagonals_launch(s, form)()
+    a, b, c = s.a.numpy(), s.b.numpy(), s.c.numpy()
+    np.testing.assert_allclose(a[1:-1], ra[1:-1], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(b[1:-1], rb[1:-1], rtol=1e-12)
+    np.testing.assert_allclose(c[1:-1], rc[1:-1], rtol=1e-12, atol=1e-14)
     assert np.all(b[[0, -1]] == 1) and np.all(a[[0, -1]] == 0) and np.all(c[[0, -1]] == 0)
-    # the backward (supersonic) part is present somewhere in this field
-    assert np.any(mu != 0)
 
 
 def test_pcr_iterations_match_thomas(device):
