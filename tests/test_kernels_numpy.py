@@ -13,7 +13,6 @@ import warp as wp
 from aerowarp import loads as L
 from aerowarp.case import parse_case
 from aerowarp.grid import build_grid
-from aerowarp.kernels import cut as KC
 from aerowarp.kernels import farfield as KF
 from aerowarp.kernels import loads as KL
 from aerowarp.kernels import motion as KM
