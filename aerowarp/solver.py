@@ -495,8 +495,9 @@ class FlowSolver:
             plan = (PCRSolve(line_view(self.rhs_l, axis).shape, lt, dev) if pcr
                     else plan_lines(sh, axis, lt, dev, chunk=self.line_chunk))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
-            if axis == 0 and on_the_fly:
+            if axis == 0 and on_the_fly:   # scalar x-line views, whatever the plan's kind
                 kernel = KS.make_x_sweep_from_phi(plan.chunk or LinePlan.GPU_CHUNK)
+                d, sc = line_view(self.rhs_l, 0), line_view(self.scratch_l, 0)
                 sweeps.append(("x-lines (L_xi from phi)", lambda kernel=kernel, d=d, sc=sc: wp.launch(
                     kernel, dim=ny * nz, inputs=[s.phi, g, co, self.theta, self.alpha,
                                                  self.alpha_sup, d, d, sc], device=dev)))

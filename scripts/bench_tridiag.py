@@ -15,7 +15,7 @@ unknown at the least), so its yardstick is one plain copy.
 Columns, in ns per unknown (best of the repetitions):
   warp       the kernel as planned for the device (CPU: blocks of up to 512 lines
              per thread, 8 or 16 at a time in a Warp vector; 8 scalar lanes for z;
-             CUDA: one thread per line, z in place)
+             CUDA: one thread per line reading 8 rows ahead, z in place)
   warp-1     one thread per line (the plain kernel)
   numpy      NumPy-vectorized Thomas over the same lines (marching index outer,
              all lines in one vector operation), on the host, on the arrays as

@@ -213,3 +213,21 @@ def test_x_diagonals_on_the_fly_needs_the_point_residual_and_thomas_lines():
         FlowSolver(case, grid, device="cpu", graphs=False, x_diagonals="fly")
     with pytest.raises(ValueError, match="line_chunk"):
         FlowSolver(case, grid, device="cpu", graphs=False, line_chunk=-2)
+
+
+def test_x_diagonals_on_the_fly_on_the_cpu_with_its_vector_plans():
+    """On the CPU the x-lines' plan may be Warp vectors (ny*nz a multiple of 8 or 16):
+    the x-sweep from phi takes the scalar views all the same (the chunk defaults to
+    LinePlan.GPU_CHUNK), bit for bit the stored route."""
+    case = parse_case(CASE)
+    grid = build_grid(case)
+    assert (grid.shape[1] * grid.shape[2]) % 8 == 0
+    phis = []
+    for kw in (dict(x_diagonals="stored"), dict(x_diagonals="on the fly")):
+        s = FlowSolver(case, grid, device="cpu", graphs=False, lane_march=False, **kw)
+        _fill(s, np.random.default_rng(17), True)
+        s.phi.assign(0.01 * s.phi.numpy())
+        for _ in range(3):
+            s.iterate()
+        phis.append(s.phi.numpy())
+    np.testing.assert_array_equal(phis[1], phis[0])

@@ -518,8 +518,9 @@ class LinePlan:
         self.along = "outer" if n_inner == 1 else "inner"
         self.kind = "scalar"
         self.chunk = 0
-        if chunk is not None and chunk < 0:
-            raise ValueError(f"chunk must be >= 0 rows, got {chunk!r}")
+        if chunk is not None and (not isinstance(chunk, (int, np.integer)) or isinstance(chunk, bool)
+                                  or chunk < 0):
+            raise ValueError(f"chunk must be an int >= 0 (rows read ahead), got {chunk!r}")
         if chunk and force_lanes not in (None, 1):
             raise ValueError("a chunked plan solves one line a thread (force_lanes 1 or None)")
         if chunk is None and force_lanes is None and self.device.is_cuda:
