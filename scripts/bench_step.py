@@ -130,7 +130,12 @@ def main():
     ap.add_argument("--lane-march", type=int, default=None, help="lanes a thread of the "
                     "residual march for --batch and --aeroelastic (1 on a GPU: a thread an "
                     "x-line; default: FlowSolver.LANE_MARCH)")
+    ap.add_argument("--ncu-target", action="store_true", help="only a profiler's target: the "
+                    "~4.3M grid's solver, 20 steady iterations then 2 more, launched one by "
+                    "one (no graphs), on the first device given")
     args = ap.parse_args()
+    if args.ncu_target:
+        return ncu_target(args.devices.split(",")[0] if args.devices else "cuda:0")
     if args.lane_march is not None and (args.batch or args.aeroelastic):
         FlowSolver.LANE_MARCH = args.lane_march   # (the kernel table has its own forms)
     init_warp()
@@ -202,6 +207,20 @@ def main():
             for form, t in list(replay.items())[1:]:
                 print(f" graph replay: {base} {replay[base]:.3f}, {form} {t:.3f} ns/point: "
                       f"{replay[base] / t:.2f} times faster")
+
+
+def ncu_target(dev):
+    """What a profiler (ncu -k ... --launch-skip 120) looks at: iterations of the ~4.3M
+    grid launched kernel by kernel."""
+    init_warp()
+    case = parse_case(case_text(3.0, 1.06), "bench.toml")
+    s = FlowSolver(case, build_grid(case), device=dev, graphs=False)
+    s.steady(max_iterations=20, tolerance=1e-30, check_every=20)
+    for _ in range(2):
+        s.iterate()
+    wp.synchronize_device(dev)
+    print(f"ncu target: {s.shape} on {dev}, launches of an iteration: "
+          f"{[n for n, _ in s.iteration_launches]}")
 
 
 def body_cost(devices, reps):
