@@ -258,6 +258,10 @@ class FlowSolver:
     # the same steady flow (the paper's RAE wing-body: CL equal to 8 digits in the same
     # 810 iterations) but costs more on the CPU (the conversions); docs/flow-solver.md
     LINE_PRECISION = "float64"
+    # L_xi's diagonals: None = formed from phi inside the x-sweep on CUDA (not yet timed
+    # there: 0.5.0's session had no GPU), stored on the CPU (its lane march makes them);
+    # "stored" with line_chunk=0 gives 0.4.1's GPU iteration
+    X_DIAGONALS = None
     STEADY_THETA = (1e-4, 10.0)  # dual-time sub-iterations; a fixed steady sequence
     STEADY_COUNT = 6
     STEADY_ALPHA_H = 0.5  # alpha_p times the finest x spacing (dimensionless)
@@ -391,6 +395,8 @@ class FlowSolver:
         self.line_i = arr(np.repeat(np.arange(nx, dtype=np.int32), ny), wp.int32)
         on_the_fly_ok = (not self.lane_width and "x" not in self.pcr_axes
                          and self.line_dtype == wp.float64 and line_chunk != 0)
+        if x_diagonals is None:
+            x_diagonals = self.X_DIAGONALS
         if x_diagonals is None:
             x_diagonals = "on the fly" if on_the_fly_ok and wp.get_device(dev).is_cuda \
                 else "stored"
