@@ -101,14 +101,9 @@ def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dt
     """residual_kernel and sweeps.x_diagonals_kernel in one launch (a GPU: one launch and
     one read of the neighbourhood instead of two)."""
     i, j, k = wp.tid()
-    # both computed before any store: the compiler may then share their reads of phi (a
-    # store in between could alias them)
-    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
+    store_residual(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, theta, rhs, res,
+                   i, j, k)
     v = x_diagonal_row(phi, g, co, theta, alpha, alpha_sup, i, j, k)
-    res[i, j, k] = r
-    rhs[i, j, k] = -theta[j] * r
-    if i == 0 or i == phi.shape[0] - 1:
-        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0
     a[i, j, k] = v[0]
     b[i, j, k] = v[1]
     c[i, j, k] = v[2]
