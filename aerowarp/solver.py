@@ -498,17 +498,19 @@ class FlowSolver:
                     transpose_first_to_last(self.rhs_t, self.rhs_l)
                 sweeps.append(("z-lines (T)", z_route))
                 continue
+            chunk = self.line_chunk
+            if axis == 0 and on_the_fly:   # a chunked plan on any device (one line a thread)
+                chunk = chunk or LinePlan.GPU_CHUNK
             plan = (PCRSolve(line_view(self.rhs_l, axis).shape, lt, dev) if pcr
-                    else plan_lines(sh, axis, lt, dev, chunk=self.line_chunk))
+                    else plan_lines(sh, axis, lt, dev, chunk=chunk))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
-            if axis == 0 and on_the_fly:   # scalar x-line views, whatever the plan's kind
-                kernel = KS.make_x_sweep_from_phi(plan.chunk or LinePlan.GPU_CHUNK)
-                d, sc = line_view(self.rhs_l, 0), line_view(self.scratch_l, 0)
-                sweeps.append(("x-lines (L_xi from phi)", lambda kernel=kernel, d=d, sc=sc: wp.launch(
-                    kernel, dim=ny * nz, inputs=[s.phi, g, co, self.theta, self.alpha,
-                                                 self.alpha_sup, d, d, sc], device=dev)))
-                continue
-            if axis == 0:
+            name = f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else "")
+            if axis == 0 and on_the_fly:
+                source, src = KS.x_sweep_source, KS.x_sweep_source(lt)[0]()
+                src.phi, src.g, src.co = s.phi, g, co
+                src.theta, src.alpha, src.alpha_sup = self.theta, self.alpha, self.alpha_sup
+                name = "x-lines (L_xi from phi)"
+            elif axis == 0:
                 v = [plan.view(line_view(q, axis)) for q in (self.a_l, self.b_l, self.c_l)]
                 source, src = stored_source, stored_diagonals(*v, plan.lane_type)
                 if not fused:   # else made with the residual
@@ -519,8 +521,7 @@ class FlowSolver:
             else:
                 source = KS.y_sweep_source if axis == 1 else KS.z_sweep_source
                 src = self._sweep_struct(source, plan)
-            sweeps.append((f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else ""),
-                           lambda plan=plan, src=src, d=d, sc=sc,
+            sweeps.append((name, lambda plan=plan, src=src, d=d, sc=sc,
                            source=source: plan.launch(src, d, d, sc, source=source)))
         if lt == wp.float32:
             out.append(("to float32", lambda: wp.launch(KT.to_float32_kernel, dim=sh, inputs=[

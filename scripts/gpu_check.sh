@@ -38,7 +38,7 @@ step)
     fi
     ncu=$(command -v ncu || ls /usr/local/cuda*/bin/ncu /opt/nvidia/nsight-compute*/ncu 2>/dev/null | head -1)
     if [ -n "$ncu" ] && [ "$SECONDS" -lt 480 ]; then
-        timeout $((570 - SECONDS)) "$ncu" -k "regex:residual|thomas|wake|update|transpose|x_sweep" \
+        timeout $((570 - SECONDS)) "$ncu" -k "regex:residual|thomas|wake|update|transpose" \
             --launch-skip 120 --launch-count 9 --section SpeedOfLight --section Occupancy \
             --section LaunchStats --section MemoryWorkloadAnalysis \
             python scripts/bench_step.py --devices cuda:0 --ncu-target > "$out/ncu.txt" 2>&1

@@ -31,7 +31,7 @@ ENTRY = re.compile(r"Compiling entry function '(?:wp_)?(\w+?)_[0-9a-f]{8}_cuda_k
 
 def kernels(chunks):
     """(label, kernel) of the solver's GPU iteration: the point kernels, each chunked
-    line solve with its coefficient source, the x-sweep from phi, the lane march."""
+    line solve with its coefficient source (L_xi from phi among them), the lane march."""
     from aerowarp.kernels import cut as KC
     from aerowarp.kernels import farfield as KF
     from aerowarp.kernels import march as KM
@@ -46,13 +46,12 @@ def kernels(chunks):
            ("downstream", KF.downstream_kernel), ("wake", KC.wake_kernel),
            ("lane march, 1 lane", KM.make_residual_march(1))]
     sources = [("x stored", T.stored_source), ("y", KS.y_sweep_source),
-               ("z transposed", KS.z_sweep_source_transposed)]
+               ("z transposed", KS.z_sweep_source_transposed), ("x from phi", KS.x_sweep_source)]
     for name, src in sources:
-        out.append((f"{name} lines, plain", T.make_line_solver(f64, 1, "inner", False, src)))
+        if src is not KS.x_sweep_source:   # (that source goes with chunked plans only)
+            out.append((f"{name} lines, plain", T.make_line_solver(f64, 1, "inner", False, src)))
         for p in chunks:
             out.append((f"{name} lines, chunk {p}", T.make_chunked_line_solver(f64, p, "inner", src)))
-    for p in chunks:
-        out.append((f"x-sweep from phi, chunk {p}", KS.make_x_sweep_from_phi(p)))
     return out
 
 

@@ -217,7 +217,7 @@ def test_x_diagonals_on_the_fly_needs_the_point_residual_and_thomas_lines():
 
 def test_x_diagonals_on_the_fly_on_the_cpu_with_its_vector_plans():
     """On the CPU the x-lines' plan may be Warp vectors (ny*nz a multiple of 8 or 16):
-    the x-sweep from phi takes the scalar views all the same (the chunk defaults to
+    the x-sweep from phi gets a chunked plan all the same (the chunk defaults to
     LinePlan.GPU_CHUNK), bit for bit the stored route."""
     case = parse_case(CASE)
     grid = build_grid(case)

@@ -14,7 +14,7 @@ import functools
 import warp as wp
 
 from .body import body_blocks_x_face, near_body
-from .fluxes import dflux
+from .fluxes import dflux, x_face_u
 from .structs import MASK_WING, TS_NONREFLECT, TS_OUTER_BETA, TSPCoef, TSPGrid, f64
 
 wp.set_module_options({"enable_backward": False})
@@ -26,32 +26,20 @@ def x_diagonal_row(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
                    alpha_sup: wp.array(dtype=f64), i: int, j: int, k: int):
     """(a, b, c) of row i of L_xi = 1 + alpha delta_xi^back - theta N'_xi (EO-linearised)."""
     nx = phi.shape[0]
-    if i == 0 or i == nx - 1:   # identity rows on the boundaries (the body's: below)
-        return wp.vec3d(f64(0.0), f64(1.0), f64(0.0))
-    return x_diagonal_row_of(phi[i - 1, j, k], phi[i, j, k], phi[i + 1, j, k], g, co, theta,
-                             alpha, alpha_sup, i, j, k)
-
-
-@wp.func
-def x_diagonal_row_of(phi_m: f64, phi_0: f64, phi_p: f64, g: TSPGrid, co: TSPCoef,
-                      theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
-                      alpha_sup: wp.array(dtype=f64), i: int, j: int, k: int):
-    """:func:`x_diagonal_row` at an interior i from phi at i-1, i, i+1 (j, k): the same
-    arithmetic, for a kernel that holds those values."""
     inside = False
     if near_body(g, i, j, k):
         inside = g.body_inside[i, j, k] != 0
-    if inside:  # identity rows in the interior of the body
+    if i == 0 or i == nx - 1 or inside:  # identity rows: boundaries, interior of the body
         return wp.vec3d(f64(0.0), f64(1.0), f64(0.0))
     ch = g.chord[j]
     th = theta[j]
     iw = g.inv_wx[i]
-    # face i+1/2 (fluxes.x_face_u's expression)
-    up = (phi_p - phi_0) * g.inv_hx[i + 1] / ch
+    # face i+1/2
+    up = x_face_u(phi, g, i, j, k)
     xyp = f64(0.5) * (g.xi_y[i, j] + g.xi_y[i + 1, j])
     kp = (wp.max(dflux(co, up), f64(0.0)) / ch + ch * xyp * xyp) * g.inv_hx[i + 1]
     # face i-1/2
-    um = (phi_0 - phi_m) * g.inv_hx[i] / ch
+    um = x_face_u(phi, g, i - 1, j, k)
     xym = f64(0.5) * (g.xi_y[i - 1, j] + g.xi_y[i, j])
     fm = dflux(co, um)
     km = (wp.max(fm, f64(0.0)) / ch + ch * xym * xym) * g.inv_hx[i]
@@ -260,67 +248,35 @@ z_sweep_source_transposed = _make_z_source(True)
 
 # ---------------------------------------------------------------- L_xi formed from phi
 @functools.cache
-def make_x_sweep_from_phi(chunk: int):
-    """The x-sweep with L_xi formed from phi row by row (GPU): no stored diagonals.
+def x_sweep_source(lane_type):
+    """Coefficient source of L_xi for x-line views (1, nx, ny*nz): (o, m, r) = (0, i, j*nz + k).
 
-    A thread solves the x-line (j, k) by Thomas, reading ``chunk`` rows of the right
-    side and of phi ahead of the recurrence (as :func:`.tridiag.make_chunked_line_solver`)
-    and forming row i from phi at i-1, i, i+1 (:func:`x_diagonal_row_of`): the residual
-    kernel then stores no diagonals and this kernel reads one field of phi instead of
-    three of diagonals. The same arithmetic as the stored route, row by row.
-    Arguments: phi, the metrics, theta and the delta_xi weights; ``d``, ``x``,
-    ``scratch`` as x-line views (1, nx, ny*nz); launch dim ny*nz.
+    The rows are :func:`x_diagonal_row` of phi, formed inside the line solve (a GPU's
+    x-sweep with a chunked plan, :func:`.tridiag.make_chunked_line_solver`), so the
+    residual pass stores no diagonals and the sweep reads phi instead of three fields.
+    It reads a field, so the chunked solver forms the rows ahead with their right sides.
+    One lane a thread (scalar lane type).
     """
-    P = int(chunk)
-    vec = wp.types.vector(length=P, dtype=f64)
-    vec2 = wp.types.vector(length=P + 2, dtype=f64)
+    if wp.types.type_is_vector(lane_type):
+        raise TypeError("x_sweep_source forms one line a thread (scalar lanes)")
 
-    def x_sweep_from_phi(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
-                         theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
-                         alpha_sup: wp.array(dtype=f64), d: wp.array3d(dtype=f64),
-                         x: wp.array3d(dtype=f64), cp: wp.array3d(dtype=f64)):
-        t = wp.tid()
-        nz = phi.shape[2]
-        j = t // nz
-        k = t - j * nz
-        n = phi.shape[0]
-        one = f64(1.0)
-        dv = vec()
-        pv = vec2()    # phi at m0-1 .. m0+P
-        c_prev = f64(0.0)
-        x_prev = f64(0.0)
-        for m0 in range(0, n, P):
-            for q in range(P + 2):
-                pv[q] = phi[wp.clamp(m0 - 1 + q, 0, n - 1), j, k]
-            for q in range(P):
-                dv[q] = d[0, wp.min(m0 + q, n - 1), t]
-            for q in range(P):
-                m = m0 + q
-                if m < n:
-                    row = wp.vec3d(f64(0.0), f64(1.0), f64(0.0))
-                    if m > 0 and m < n - 1:
-                        row = x_diagonal_row_of(pv[q], pv[q + 1], pv[q + 2], g, co, theta,
-                                                alpha, alpha_sup, m, j, k)
-                    if m == 0:
-                        rcp = one / row[1]
-                        c_prev = row[2] * rcp
-                        x_prev = dv[q] * rcp
-                    else:
-                        rcp = one / (row[1] - row[0] * c_prev)
-                        c_prev = row[2] * rcp
-                        x_prev = (dv[q] - row[0] * x_prev) * rcp
-                    cp[0, m, t] = c_prev
-                    x[0, m, t] = x_prev
-        for mm0 in range(0, n - 1, P):
-            for q in range(P):
-                m = wp.max(n - 2 - (mm0 + q), 0)
-                dv[q] = x[0, m, t]
-                pv[q] = cp[0, m, t]
-            for q in range(P):
-                m = n - 2 - (mm0 + q)
-                if m >= 0:
-                    x_prev = dv[q] - pv[q] * x_prev
-                    x[0, m, t] = x_prev
+    @wp.struct
+    class XSweep:
+        phi: wp.array3d(dtype=f64)
+        g: TSPGrid
+        co: TSPCoef
+        theta: wp.array(dtype=f64)
+        alpha: wp.array(dtype=f64)
+        alpha_sup: wp.array(dtype=f64)
 
-    return wp.kernel(x_sweep_from_phi, name=f"x_sweep_from_phi_p{P}", module="unique",
-                     module_options={"enable_backward": False, "max_unroll": 64})
+    @wp.func(inline=True)
+    def x_abc(s: XSweep, o: int, m: int, r: int):
+        nz = s.phi.shape[2]
+        j = r // nz
+        v = x_diagonal_row(s.phi, s.g, s.co, s.theta, s.alpha, s.alpha_sup, m, j, r - j * nz)
+        return v[0], v[1], v[2]
+
+    return XSweep, x_abc
+
+
+x_sweep_source.reads_fields = True

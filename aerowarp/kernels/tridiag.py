@@ -122,7 +122,9 @@ def stored_source(lane_type):
     return StoredDiagonals, stored_abc
 
 
-stored_source.reads_fields = True   # (its diagonals are fields: read ahead with the rows)
+# a source whose diagonals read large fields (not only cached 1-D metrics) says so: the
+# chunked solver then forms its rows ahead, with the right sides
+stored_source.reads_fields = True
 
 
 def stored_diagonals(a, b, c, lane_type):
@@ -340,7 +342,7 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
     by_inner = along == "inner"
     # diagonals read from fields are loaded with the chunk; those formed on the fly from
     # 1-D metrics (cached) are formed row by row, sparing the chunk's registers
-    stored = getattr(source, "reads_fields", False)
+    ahead = getattr(source, "reads_fields", False)
     vec = lane_vector(dtype, P)
     one = dtype(1.0)
 
@@ -362,7 +364,7 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
         for m0 in range(0, n, P):
             for q in range(P):   # the loads of P rows (the last row repeated past the end)
                 m = wp.min(m0 + q, n - 1)
-                if wp.static(stored):
+                if wp.static(ahead):
                     a, b, c = abc(src, o, m, r)
                     av[q] = a
                     bv[q] = b
@@ -374,7 +376,7 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
                     a = av[q]
                     b = bv[q]
                     c = cv[q]
-                    if wp.static(not stored):   # formed from small (cached) metric arrays
+                    if wp.static(not ahead):   # formed from small (cached) metric arrays
                         a, b, c = abc(src, o, m, r)
                     if m == 0:
                         rcp = one / b
