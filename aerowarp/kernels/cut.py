@@ -11,8 +11,8 @@ import warp as wp
 
 from .structs import MASK_WAKE, MASK_WING, TS_A0, TS_A1, TS_A2, TS_RELAX, TSPGrid, f64
 
-wp.set_module_options({"enable_backward": False, "max_unroll": 64})
-WAKE_CHUNK = 8   # wake points whose inputs a thread loads before marching through them
+wp.set_module_options({"enable_backward": False})
+WAKE_CHUNK = 8   # wake points read ahead (<= Warp's max_unroll, 16: the loops over them unroll)
 _Chunk = wp.types.vector(length=WAKE_CHUNK, dtype=f64)
 _ChunkInt = wp.types.vector(length=WAKE_CHUNK, dtype=wp.int32)
 
