@@ -242,11 +242,16 @@ class FlowSolver:
     # condition run away; a delta_xi term (like phi_xt, it carries changes
     # downstream) of about half the x second difference on the finest cells keeps
     # large theta stable, transonic cases included.
-    # z first: the wake jump's forcing is antisymmetric across the cut and local in
-    # z; the z-sweep resolves it where the cut couples the planes, before the
-    # x-sweep spreads it along the chord (x first made the lagged Kutta condition
-    # run away at large theta, see docs/flow-solver.md).
-    SWEEP_ORDER = (2, 1, 0)
+    # The order of the sweeps (the factors do not commute: L_xi's coefficients vary
+    # with the station j). z first: the wake jump's forcing is antisymmetric across
+    # the cut and local in z; the z-sweep resolves it where the cut couples the
+    # planes, before the x-sweep spreads it along the chord (x first made the lagged
+    # Kutta condition run away at large theta). x before y: on a sheared grid
+    # (xi_y varying from station to station, tapered or kinked planforms) y before x
+    # is unstable above theta ~ 3 for the modes uniform in z, whatever the rest of the
+    # scheme (a 2-D NumPy model of those modes has spectral radius 1.228 at theta 20
+    # with y then x, 0.99988 with x then y; docs/flow-solver.md, "Sweep order").
+    SWEEP_ORDER = (2, 0, 1)
     # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
     # thread walking each line; "" (Thomas everywhere): no faster on an H100 on any grid
     # measured (docs/benchmarks/step_h100.txt)

@@ -8,8 +8,11 @@ passed to ``FlowSolver.steady(parameters=...)``; "after": the adaptive march tha
 the default now (theta_max grown while max |R| falls, cut back with the state put
 back when it rises or stalls; FlowSolver.MARCH_*). Both on the same device in the
 same run; the converged CL and CM beside each, the loads the march is for.
+``--before zyx``: "before" is the adaptive march with 0.5.0's sweep order (z, y, x)
+instead of the fixed sequence ("after" takes FlowSolver.SWEEP_ORDER, z, x, y).
 
     python scripts/bench_steady.py [--cases a.toml,b.toml] [--device cpu] [--cap 6000]
+                                   [--before fixed|zyx]
 
 Cost: about ten minutes on the 2-core CPU (the "before" runs take most of it).
 """
@@ -33,8 +36,9 @@ CASES = ["rectangular_wing_ar5.toml", "agard445_6.toml", "rectangular_wing_body_
          "paper/fighter_wing_body.toml"]
 
 
-def march(case, grid, device, fixed: bool, cap: int):
-    s = FlowSolver(case, grid, device=device)
+def march(case, grid, device, fixed: bool, cap: int, order=None):
+    cls = FlowSolver if order is None else type("Solver", (FlowSolver,), {"SWEEP_ORDER": order})
+    s = cls(case, grid, device=device)
     t0 = time.perf_counter()
     try:
         r = s.steady(max_iterations=cap, tolerance=case.time.steady_tolerance,
@@ -43,8 +47,10 @@ def march(case, grid, device, fixed: bool, cap: int):
         return dict(its=None, res=float("inf"), wall=time.perf_counter() - t0, cl=None, cm=None)
     wall = time.perf_counter() - t0
     cl, cm = s.total_loads(*s.section_loads())
+    thetas = [t for _, t in r.theta_max]
     return dict(its=r.iterations if r.converged else None, res=r.residual[-1][1], wall=wall,
-                cl=cl, cm=cm, ran=r.iterations, theta=r.theta_max[-1][1] if r.theta_max else None)
+                cl=cl, cm=cm, ran=r.iterations,
+                theta=f"{max(thetas):g} / {thetas[-1]:g}" if thetas else None)
 
 
 def cell(m):
@@ -57,18 +63,25 @@ def main():
     ap.add_argument("--cases", default=",".join(CASES))
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--cap", type=int, default=6000, help="most iterations of a march")
+    ap.add_argument("--before", choices=("fixed", "zyx"), default="fixed",
+                    help="the 'before' march: the fixed sequence, or the adaptive march with "
+                    "the z-y-x sweep order of 0.5.0")
     args = ap.parse_args()
     init_warp()
+    before = ("the fixed sequence" if args.before == "fixed"
+              else "the adaptive march with z-y-x sweeps (0.5.0)")
     print(f"steady march to each case's steady_tolerance, device {args.device}, at most "
-          f"{args.cap} iterations\n")
+          f"{args.cap} iterations; before: {before}; after: the adaptive march, sweeps "
+          f"{'-'.join('xyz'[a] for a in FlowSolver.SWEEP_ORDER)}\n")
     print("| case | grid | M | before: iterations | max abs R | wall | after: iterations "
-          "| max abs R | wall | last theta_max | CL before / after | CM before / after |")
+          "| max abs R | wall | highest / last theta_max | CL before / after | CM before / after |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.cases.split(","):
         path = ROOT / "cases" / name if not Path(name).exists() else Path(name)
         case = load_case(path)
         grid = build_grid(case)
-        b = march(case, grid, args.device, True, args.cap)
+        b = (march(case, grid, args.device, True, args.cap) if args.before == "fixed"
+             else march(case, grid, args.device, False, args.cap, order=(2, 1, 0)))
         a = march(case, grid, args.device, False, args.cap)
         loads = lambda k: " / ".join("-" if m[k] is None else f"{m[k]:+.5f}"  # noqa: E731
                                      for m in (b, a))

@@ -48,38 +48,101 @@ def rae_coarse():
                      edge_spacing=0.03, tip_spacing=0.15)
 
 
-def march(case, grid, fixed=False, theta_start=None):
-    s = FlowSolver(case, grid)
+# max |R| both marches reach: their difference is then the slow (far-field) mode left at
+# that level, about max |R| / its decay rate (at 1e-8: 1.1e-6 of max |phi| on the AR 5
+# wing with the z-x-y sweeps, 4.9e-7 with z-y-x)
+TOLERANCE = 1e-9
+
+
+def march(case, grid, fixed=False, theta_start=None, order=FlowSolver.SWEEP_ORDER):
+    s = type("Solver", (FlowSolver,), {"SWEEP_ORDER": order})(case, grid)
     if theta_start is not None:
         s.MARCH_THETA_START = theta_start
-    r = s.steady(max_iterations=8000, tolerance=1e-8,
+    r = s.steady(max_iterations=8000, tolerance=TOLERANCE,
                  parameters=FlowSolver.adi_parameters() if fixed else None)
     assert r.converged, f"max |R| {r.residual[-1][1]:.2e} after {r.iterations}"
     return r, s.phi.numpy().copy(), s.total_loads(*s.section_loads())[0]
 
 
-# (name, case, theta_max to start from, most adaptive/fixed iterations, phi tolerance)
+ZXY, ZYX = (2, 0, 1), (2, 1, 0)   # the sweep order (0.5.1 on) and 0.5.0's
+
+# (name, case, theta_max to start from, sweep order, most adaptive/fixed iterations,
+#  phi tolerance, whether the start is too large)
 CASES = [
-    # untapered AR 5, M 0.875, a shock: fixed 3520 iterations, adaptive 570 (far-field mode)
-    ("rectangular transonic", ar5_coarse(), None, 0.25, 1e-6),
-    # the RAE wing-body from theta_max 1e3: diverges at once, cut to 16-31 (fixed 790
-    # iterations, this start 1090: the recovery costs at most as much again)
-    ("rae wing-body from 1e3", rae_coarse(), 1e3, 2.0, 1e-6),
+    # untapered AR 5, M 0.875, a shock: fixed 3970 iterations, adaptive 550 (far-field mode)
+    ("rectangular transonic", ar5_coarse(), None, ZXY, 0.25, 1e-6, False),
+    # the RAE wing-body (tapered, swept) from theta_max 1e3: stable with the z-x-y sweeps,
+    # doubled to 8000 (fixed 1150 iterations, adaptive 1040)
+    ("rae wing-body from 1e3", rae_coarse(), 1e3, ZXY, 1.0, 1e-6, False),
+    # the same with 0.5.0's z-y-x sweeps, where theta 1e3 diverges at once on this grid:
+    # the march must put the state back and cut theta (to 16-31; fixed 790 iterations,
+    # this start 1090: the recovery costs at most as much again)
+    ("rae from 1e3, z-y-x sweeps", rae_coarse(), 1e3, ZYX, 2.0, 1e-6, True),
 ]
 
 
-@pytest.mark.parametrize("name, case, theta_start, ratio, tol", CASES, ids=[c[0] for c in CASES])
-def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_start, ratio, tol):
+@pytest.mark.parametrize("name, case, theta_start, order, ratio, tol, too_large", CASES,
+                         ids=[c[0] for c in CASES])
+def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_start, order,
+                                                            ratio, tol, too_large):
     grid = build_grid(case)
-    ref, phi_ref, cl_ref = march(case, grid, fixed=True)
-    got, phi, cl = march(case, grid, theta_start=theta_start)
+    ref, phi_ref, cl_ref = march(case, grid, fixed=True, order=order)
+    got, phi, cl = march(case, grid, theta_start=theta_start, order=order)
     print(f"{name}: fixed {ref.iterations} iterations, adaptive {got.iterations}, "
           f"theta_max {got.theta_max}")
     scale = np.abs(phi_ref).max()
     assert np.abs(phi - phi_ref).max() < tol * scale
     assert abs(cl - cl_ref) < 1e-6 * max(abs(cl_ref), 1e-3)
     assert got.iterations <= ratio * ref.iterations
-    if theta_start is not None:   # the start was too large: cut at least twice, put back
-        thetas = [t for _, t in got.theta_max]
-        assert sum(b < a for a, b in zip(thetas, thetas[1:])) >= 2
+    thetas = [t for _, t in got.theta_max]
+    cuts = sum(b < a for a, b in zip(thetas, thetas[1:]))
+    if too_large:   # cut at least twice, put back
+        assert cuts >= 2
         assert max(thetas[1:]) < theta_start
+    elif theta_start is not None:   # a stable start is only raised
+        assert cuts == 0 and max(thetas) > theta_start
+
+
+def sheared_flat_wing():
+    """An AGARD 445.6-like planform unswept (taper 0.66, so xi_y = -xi c'/c fans out
+    and falls to 0 over the tip blends and changes sign at the root), flat plate at zero
+    incidence, linear equation at M 0.96, on a coarse 54 x 38 x 34 full span: the
+    iteration is homogeneous (no forcing), so phi decays exactly when it is stable."""
+    text = (CASES_DIR / "agard445_6.toml").read_text()
+    for key, value in dict(sweep_le_deg="0.0", section='"flat"', thickness="0.0",
+                           points_on_chord=12, points_on_semispan=8, edge_spacing=0.05,
+                           tip_spacing=0.15, plane_spacing=0.08).items():
+        text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, flags=re.M)
+    return parse_case(text.replace("mach = 0.96", 'mach = 0.96\ncoefficients = "linear"'),
+                      "sheared_flat_wing")
+
+
+# (sweep order, bounds of phi's growth per iteration at theta 20); measured 0.9948 and
+# 1.2383. The spectral radii of the 2-D model of these modes on this grid
+# (scripts/sweep_order_model.py --coarse --unswept): 0.99935 and 1.23833
+SWEEP_ORDERS = [(ZXY, 0.0, 1.0), (ZYX, 1.1, np.inf)]
+
+
+@pytest.mark.parametrize("order, low, high", SWEEP_ORDERS, ids=["z-x-y", "z-y-x"])
+def test_sweep_order_on_a_sheared_grid(order, low, high):
+    """Modes uniform in z see only L_xi and L_eta; whose coefficients do not commute on
+    a sheared grid (L_xi's vary with the station). Solved y then x they grow at theta
+    20; x then y they decay (the pseudo-time iteration's stability, a bound 1)."""
+    from aerowarp.solver import STEADY
+    case = sheared_flat_wing()
+    s = type("Solver", (FlowSolver,), {"SWEEP_ORDER": order})(case, build_grid(case),
+                                                                graphs=False)
+    nx, ny, nz = s.shape
+    f = np.random.default_rng(3).standard_normal((nx, ny))
+    f[0] = 0.0           # phi = 0 upstream
+    f[-1] = f[-2]        # phi_x = 0 downstream
+    s.phi.assign(np.repeat(f[:, :, None], nz, axis=2))
+    s.set_time_weights(STEADY, 1.0, 0.0, pseudo=[20.0])
+    amp = []
+    for _ in range(10):
+        for _ in range(20):
+            s.iterate()
+        amp.append(np.abs(s.phi.numpy()).max())
+    rate = (amp[-1] / amp[-3]) ** (1 / 40)
+    print(f"{order}: growth per iteration {rate:.4f}")
+    assert low < rate < high
