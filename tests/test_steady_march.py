@@ -65,6 +65,16 @@ def march(case, grid, fixed=False, theta_start=None, order=FlowSolver.SWEEP_ORDE
 
 
 ZXY, ZYX = (2, 0, 1), (2, 1, 0)   # the sweep order (0.5.1 on) and 0.5.0's
+RAE = rae_coarse()
+_FIXED = {}   # the fixed-sequence reference of each case object (one march for both RAE rows)
+
+
+def fixed_reference(case, grid):
+    """The fixed sequence's solution (the default sweep order: the converged phi does not
+    depend on the order)."""
+    if id(case) not in _FIXED:
+        _FIXED[id(case)] = march(case, grid, fixed=True)
+    return _FIXED[id(case)]
 
 # (name, case, theta_max to start from, sweep order, most adaptive/fixed iterations,
 #  phi tolerance, whether the start is too large)
@@ -73,11 +83,11 @@ CASES = [
     ("rectangular transonic", ar5_coarse(), None, ZXY, 0.25, 1e-6, False),
     # the RAE wing-body (tapered, swept) from theta_max 1e3: stable with the z-x-y sweeps,
     # doubled to 8000 (fixed 1150 iterations, adaptive 1040)
-    ("rae wing-body from 1e3", rae_coarse(), 1e3, ZXY, 1.0, 1e-6, False),
+    ("rae wing-body from 1e3", RAE, 1e3, ZXY, 1.0, 1e-6, False),
     # the same with 0.5.0's z-y-x sweeps, where theta 1e3 diverges at once on this grid:
-    # the march must put the state back and cut theta (to 16-31; fixed 790 iterations,
-    # this start 1090: the recovery costs at most as much again)
-    ("rae from 1e3, z-y-x sweeps", rae_coarse(), 1e3, ZYX, 2.0, 1e-6, True),
+    # the march must put the state back and cut theta (to 8-31: 1230 iterations; the
+    # recovery costs at most as much again as the fixed sequence)
+    ("rae from 1e3, z-y-x sweeps", RAE, 1e3, ZYX, 2.0, 1e-6, True),
 ]
 
 
@@ -86,7 +96,7 @@ CASES = [
 def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_start, order,
                                                             ratio, tol, too_large):
     grid = build_grid(case)
-    ref, phi_ref, cl_ref = march(case, grid, fixed=True, order=order)
+    ref, phi_ref, cl_ref = fixed_reference(case, grid)
     got, phi, cl = march(case, grid, theta_start=theta_start, order=order)
     print(f"{name}: fixed {ref.iterations} iterations, adaptive {got.iterations}, "
           f"theta_max {got.theta_max}")
