@@ -249,8 +249,8 @@ class FlowSolver:
     # Kutta condition run away at large theta). x before y: on a sheared grid
     # (xi_y varying from station to station, tapered or kinked planforms) y before x
     # is unstable above theta ~ 3 for the modes uniform in z, whatever the rest of the
-    # scheme (a 2-D NumPy model of those modes has spectral radius 1.228 at theta 20
-    # with y then x, 0.99988 with x then y; docs/flow-solver.md, "Sweep order").
+    # scheme (scripts/sweep_order_model.py --coarse --unswept: spectral radius 1.238 at
+    # theta 20 with y then x, 0.999 with x then y; docs/flow-solver.md, "Sweep order").
     SWEEP_ORDER = (2, 0, 1)
     # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
     # thread walking each line; "" (Thomas everywhere): no faster on an H100 on any grid

@@ -1,14 +1,16 @@
 """Spectral radius of the steady ADI iteration on the modes uniform in z, by sweep order.
 
 Physics: the linear TSP operator (F = G = H = 0, E = 1 - M^2) on a sheared grid
-x = x_LE(y) + xi c(y), discretised exactly as aerowarp/kernels/fluxes.py does it, for
-phi independent of z: there the z-sweep is the identity and one iteration is
-phi <- phi + L2^-1 L1^-1 theta N(phi) with L1, L2 the x- and y-factors (1 - theta A_x),
-(1 - theta A_y) in the order solved (phi = 0 upstream, phi_x = 0 downstream, zero flux at
-the spanwise ends). The factors do not commute where L_xi's coefficients (c_j, xi_y) vary
-from station to station, so the order matters: solved y then x the iteration is
-unstable above theta ~ 3 on a tapered or kinked planform's grid; x then y it is stable
-(docs/flow-solver.md, "Sweep order"). Dense eigenvalues of the iteration matrix.
+x = x_LE(y) + xi c(y), for phi independent of z: there the z-sweep is the identity and
+one iteration is phi <- phi + L2^-1 L1^-1 theta N(phi) with L1, L2 the x- and y-factors
+(1 - theta A_x), (1 - theta A_y) in the order solved (phi = 0 upstream, phi_x = 0
+downstream, zero flux at the spanwise ends). N is the solver's own residual kernel
+applied to one z-uniform unit field per station, L_xi its own x-diagonals kernel, L_eta
+the y-sweep's rows (sweeps.y_sweep_source). The factors do not commute where L_xi's
+coefficients (c_j, xi_y) vary from station to station, so the order matters: solved y
+then x the iteration is unstable above theta ~ 3 on a tapered or kinked planform's grid;
+x then y it is stable (docs/flow-solver.md, "Sweep order"). Dense eigenvalues of the
+iteration matrix.
 
     python scripts/sweep_order_model.py [CASE.toml] [--thetas 2,5,20,1000] [--unswept]
                                         [--coarse]
@@ -27,68 +29,59 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from aerowarp.case import parse_case
-from aerowarp.flow import tsp_coefficients
+from aerowarp.device import init_warp
 from aerowarp.grid import build_grid
-from aerowarp.metrics import grid_metrics
+from aerowarp.solver import STEADY, FlowSolver
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def operators(grid, E):
+def operators(solver):
     """N (the x-y part of the TSP operator), A_x and A_y (the factors' operators), as
-    sparse matrices over the (xi, y) stations, index i * ny + j."""
-    m = grid_metrics(grid)
-    xi, y, c = grid.xi, grid.y, grid.chord
-    nx, ny = len(xi), len(y)
-    X, Yf, cf = m.xi_y, m.xi_y_face, m.chord_face
+    sparse matrices over the (xi, y) stations, index i * ny + j, from the solver's
+    kernels at theta = 1 (linear coefficients, no forcing)."""
+    import warp as wp
+
+    from aerowarp.kernels import residual as KR
+    from aerowarp.kernels import sweeps as KS
+    s = solver
+    nx, ny, nz = s.shape
     n = nx * ny
-    N, Ax, Ay = (sp.lil_matrix((n, n)) for _ in range(3))
-
-    def at(i, j):
-        return i * ny + j
-
-    def eta(i, j):   # fluxes.phi_eta_at (one-sided at the ends)
-        jm, jp = max(j - 1, 0), min(j + 1, ny - 1)
-        d = 1.0 / (y[jp] - y[jm])
-        return ((i, jp, d), (i, jm, -d))
-
-    def dxi(i, j):   # fluxes.phi_xi_at
-        im, ip = max(i - 1, 0), min(i + 1, nx - 1)
-        d = 1.0 / (xi[ip] - xi[im])
-        return ((ip, j, d), (im, j, -d))
-
-    for i in range(1, nx - 1):
-        for j in range(ny):
-            r = at(i, j)
-            for f, sign in ((i, 1.0), (i - 1, -1.0)):   # x-face f + 1/2
-                s = sign * m.inv_wx[i]
-                xf = 0.5 * (X[f, j] + X[f + 1, j])
-                k = (E / c[j] + c[j] * xf * xf) * m.inv_hx[f + 1]
-                N[r, at(f + 1, j)] += s * k
-                N[r, at(f, j)] -= s * k
-                for ii in (f, f + 1):   # c xi_y <phi_eta>
-                    for a, b, w in eta(ii, j):
-                        N[r, at(a, b)] += s * c[j] * xf * 0.5 * w
-            for jf, sign in ((j + 1, 1.0), (j, -1.0)):  # y-face jf - 1/2
-                if 0 < jf < ny:
-                    s = sign * m.inv_wy[j]
-                    k = cf[jf] * m.inv_hy[jf]
-                    N[r, at(i, jf)] += s * k
-                    N[r, at(i, jf - 1)] -= s * k
-                    for jj in (jf - 1, jf):   # c xi_y <phi_xi>
-                        for a, b, w in dxi(i, jj):
-                            N[r, at(a, b)] += s * cf[jf] * Yf[i, jf] * 0.5 * w
-            for ii, f in ((i + 1, i), (i - 1, i - 1)):    # L_xi (sweeps.x_diagonal_row)
-                xf = 0.5 * (X[f, j] + X[f + 1, j])
-                k = (E / c[j] + c[j] * xf * xf) * m.inv_hx[f + 1] * m.inv_wx[i]
-                Ax[r, at(ii, j)] += k
-                Ax[r, r] -= k
-            for jj, jf in ((j - 1, j), (j + 1, j + 1)):   # L_eta (sweeps.y_sweep_source)
-                if 0 <= jj < ny:
-                    k = cf[jf] * m.inv_hy[jf] * m.inv_wy[j]
-                    Ay[r, at(i, jj)] += k
-                    Ay[r, r] -= k
-    return N.tocsr(), Ax.tocsc(), Ay.tocsc()
+    s.w_up.zero_()
+    s.w_lo.zero_()
+    s.state.gam.zero_()
+    s.set_time_weights(STEADY, 1.0, 0.0, pseudo=[1.0])
+    s.theta.fill_(1.0)
+    s.alpha.zero_()
+    s.alpha_sup.zero_()
+    st = s.state
+    cols = []
+    unit = np.zeros((nx, ny, nz))
+    for q in range(n):   # N e_q = -R(e_q), the field uniform in z
+        i, j = divmod(q, ny)
+        unit[i, j, :] = 1.0
+        st.phi.assign(unit)
+        unit[i, j, :] = 0.0
+        wp.launch(KR.residual_kernel, dim=s.shape, inputs=[
+            st.phi, st.phi_n, st.phi_n1, st.phi_n2, s.tsp_grid, s.coef, s.scheme, s.w_up,
+            s.w_lo, st.gam, s.theta, s.rhs, s.res], device=s.device)
+        cols.append(sp.csc_matrix(-s.res.numpy()[:, :, 0].reshape(n, 1)))
+    N = sp.hstack(cols).tocsr()
+    # L_xi at theta 1 (no delta_xi terms): rows (a, b, c) = (-km, 1 + kp + km, -kp)
+    st.phi.zero_()
+    wp.launch(KS.x_diagonals_kernel, dim=s.shape, inputs=[
+        st.phi, s.tsp_grid, s.coef, s.theta, s.alpha, s.alpha_sup, s.a, s.b, s.c],
+        device=s.device)
+    a, b, c = (x.numpy()[:, :, 0].ravel() for x in (s.a, s.b, s.c))
+    Ax = sp.diags([-a[ny:], 1.0 - b, -c[:-ny]], [-ny, 0, ny], format="csc")
+    # L_eta (sweeps.y_sweep_source at theta 1)
+    m = s.metrics
+    lo = np.tile(m.chord_face[:-1] * m.inv_hy[:-1] * m.inv_wy, nx)
+    hi = np.tile(m.chord_face[1:] * m.inv_hy[1:] * m.inv_wy, nx)
+    interior = np.repeat((np.arange(nx) > 0) & (np.arange(nx) < nx - 1), ny)
+    lo, hi = lo * interior, hi * interior
+    Ay = sp.diags([lo[1:], -(lo + hi), hi[:-1]], [-1, 0, 1], format="csc")
+    return N, Ax, Ay
 
 
 def iteration_matrix(grid, N, Ax, Ay, theta, x_first):
@@ -126,10 +119,13 @@ def main():
                     tip_spacing=0.15)
     for key, value in keys.items():
         text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, flags=re.M)
+    text = re.sub(r"^coefficients = .*$", "", text, flags=re.M)
+    text = re.sub(r"^(mach = .*)$", r'\1\ncoefficients = "linear"', text, count=1, flags=re.M)
     case = parse_case(text, Path(args.case).name)
     grid = build_grid(case)
-    E = tsp_coefficients(case.flow.mach, "linear").E
-    N, Ax, Ay = operators(grid, E)
+    init_warp()
+    N, Ax, Ay = operators(FlowSolver(case, grid, device="cpu", graphs=False,
+                                     lane_march=False, x_diagonals="stored"))
     print(f"{Path(args.case).name}{' unswept' if args.unswept else ''}: M {case.flow.mach:g}, "
           f"{len(grid.xi)} x {len(grid.y)} stations, max |xi_y| {np.abs(grid.xi_y).max():.2f}")
     print("| theta | spectral radius, x then y | y then x |")
