@@ -44,8 +44,8 @@ from .kernels import residual as KR
 from .kernels import sweeps as KS
 from .kernels import timestep as KT
 from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
-                              TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M, TS_REGULAR,
-                              TS_RELAX, TS_SIZE, TSPCoef)
+                              TS_DOWNSTREAM, TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M,
+                              TS_REGULAR, TS_RELAX, TS_SIZE, TSPCoef)
 from .kernels.tridiag import (LinePlan, PCRSolve, line_view, plan_lines, stored_diagonals, stored_source,
                               transpose_first_to_last, transpose_last_to_first)
 from .metrics import device_grid, grid_metrics
@@ -267,6 +267,13 @@ class FlowSolver:
     # there: 0.5.0's session had no GPU), stored on the CPU (its lane march makes them);
     # "stored" with line_chunk=0 gives 0.4.1's GPU iteration
     X_DIAGONALS = None
+    # the downstream condition phi_t + phi_x = 0 in the x-sweep: "implicit" (its increment
+    # form the last row of L_xi) or "lagged" (an identity row, phi at nx-1 imposed after
+    # the iteration only: 0.5.1 and before). Lagged, the sweeps solve with phi held there
+    # and the smooth error phi ~ x decays by (x_{N-1} - x_0) / (x_N - x_0) an iteration at
+    # best (0.971 on the paper grid): the paper's rectangular wing-body took 1280
+    # iterations, implicit 540 (docs/flow-solver.md, "Downstream condition").
+    DOWNSTREAM_ROW = "implicit"
     STEADY_THETA = (1e-4, 10.0)  # dual-time sub-iterations; a fixed steady sequence
     STEADY_COUNT = 6
     STEADY_ALPHA_H = 0.5  # alpha_p times the finest x spacing (dimensionless)
@@ -279,10 +286,10 @@ class FlowSolver:
     # the sequence not counted). Why: on the 10-chord grids the slowest error
     # is the far field's smooth one, which only a theta of thousands removes in a few
     # hundred iterations (max |R| 3e-4 after 900 iterations at theta <= 10, 1e-8 after
-    # 510 at theta <= 3000, AR 5 wing at M 0.875); but on tapered wings the stable theta is
-    # 3 to 30 (the error grows where the sheared grid's xi_y jumps; the mixed xi-eta term
-    # the factors leave explicit is the likely bound), which no fixed sequence knows in
-    # advance (docs/flow-solver.md, "Steady convergence").
+    # 510 at theta <= 3000, AR 5 wing at M 0.875); but the stable theta is not known in
+    # advance (tapered wings: 3 to 30 with 0.5.0's sweep order, thousands with z-x-y; the
+    # fighter's root beside the body still 1 to 5), so no fixed sequence fits every grid
+    # (docs/flow-solver.md, "Steady convergence", "Sweep order").
     MARCH_THETA_LOW = 2.5   # theta_min times the largest stiffness of the finest cells
     MARCH_THETA_START = 10.0
     MARCH_THETA_MAX = 1e4
@@ -315,6 +322,8 @@ class FlowSolver:
                                        or isinstance(line_chunk, bool) or line_chunk < 0):
             raise ValueError(f"line_chunk = {line_chunk!r}: the rows read ahead, an int >= 0")
         self.line_chunk = line_chunk
+        if self.DOWNSTREAM_ROW not in ("implicit", "lagged"):
+            raise ValueError(f"DOWNSTREAM_ROW = {self.DOWNSTREAM_ROW!r}: 'implicit' or 'lagged'")
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
         if set(self.pcr_axes) - set("xyz"):
             raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
@@ -512,7 +521,7 @@ class FlowSolver:
             name = f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else "")
             if axis == 0 and on_the_fly:
                 source, src = KS.x_sweep_source, KS.x_sweep_source(lt)[0]()
-                src.phi, src.g, src.co = s.phi, g, co
+                src.phi, src.g, src.co, src.ts = s.phi, g, co, self.scheme
                 src.theta, src.alpha, src.alpha_sup = self.theta, self.alpha, self.alpha_sup
                 name = "x-lines (L_xi from phi)"
             elif axis == 0:
@@ -521,7 +530,7 @@ class FlowSolver:
                 if not fused:   # else made with the residual
                     out.append(("x-diagonals", lambda: wp.launch(
                         KS.x_diagonals_kernel, dim=sh, inputs=[
-                            s.phi, g, co, self.theta, self.alpha, self.alpha_sup, self.a,
+                            s.phi, g, co, self.scheme, self.theta, self.alpha, self.alpha_sup, self.a,
                             self.b, self.c], device=dev)))
             else:
                 source = KS.y_sweep_source if axis == 1 else KS.z_sweep_source
@@ -664,6 +673,7 @@ class FlowSolver:
         ts[TS_DT] = dt
         ts[TS_ALPHA_P] = alpha_pseudo
         ts[TS_RELAX] = 1.0
+        ts[TS_DOWNSTREAM] = {"implicit": 1.0, "lagged": 0.0}[self.DOWNSTREAM_ROW]
         if self.tsp_grid.nonreflecting == 1:
             ts[TS_OUTER_M] = math.sqrt(self.coefficients.A)
             if self.coefficients.E < 0.0:   # supersonic free stream: the Mach waves leave too

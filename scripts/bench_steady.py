@@ -8,11 +8,13 @@ passed to ``FlowSolver.steady(parameters=...)``; "after": the adaptive march tha
 the default now (theta_max grown while max |R| falls, cut back with the state put
 back when it rises or stalls; FlowSolver.MARCH_*). Both on the same device in the
 same run; the converged CL and CM beside each, the loads the march is for.
-``--before zyx``: "before" is the adaptive march with 0.5.0's sweep order (z, y, x)
-instead of the fixed sequence ("after" takes FlowSolver.SWEEP_ORDER, z, x, y).
+``--before zyx``: "before" is the adaptive march as in 0.5.0 (sweep order z, y, x, the
+downstream condition lagged) instead of the fixed sequence; ``--before lagged``: as in
+0.5.1 (z, x, y; the downstream condition imposed after each iteration only, an identity
+row in the x-sweep). "after" takes FlowSolver's defaults (z, x, y; the condition a row).
 
     python scripts/bench_steady.py [--cases a.toml,b.toml] [--device cpu] [--cap 6000]
-                                   [--before fixed|zyx]
+                                   [--before fixed|zyx|lagged]
 
 Cost: about ten minutes on the 2-core CPU (the "before" runs take most of it).
 """
@@ -36,8 +38,9 @@ CASES = ["rectangular_wing_ar5.toml", "agard445_6.toml", "rectangular_wing_body_
          "paper/fighter_wing_body.toml"]
 
 
-def march(case, grid, device, fixed: bool, cap: int, order=None):
-    cls = FlowSolver if order is None else type("Solver", (FlowSolver,), {"SWEEP_ORDER": order})
+def march(case, grid, device, fixed: bool, cap: int, **settings):
+    """One march; ``settings``: FlowSolver class attributes of the 'before' form."""
+    cls = type("Solver", (FlowSolver,), settings) if settings else FlowSolver
     s = cls(case, grid, device=device)
     t0 = time.perf_counter()
     try:
@@ -53,6 +56,14 @@ def march(case, grid, device, fixed: bool, cap: int, order=None):
                 theta=f"{max(thetas):g} / {thetas[-1]:g}" if thetas else None)
 
 
+# --before: (what it is, the FlowSolver settings it takes)
+BEFORE = {"fixed": ("the fixed sequence", {}),
+          "zyx": ("the adaptive march with z-y-x sweeps (0.5.0)",
+                  {"SWEEP_ORDER": (2, 1, 0), "DOWNSTREAM_ROW": "lagged"}),
+          "lagged": ("the adaptive march with the downstream condition lagged (0.5.1)",
+                     {"DOWNSTREAM_ROW": "lagged"})}
+
+
 def cell(m):
     its = f"{m['its']}" if m["its"] is not None else f"not in {m.get('ran', '?')}"
     return f"{its} | {m['res']:.1e} | {m['wall']:.0f} s"
@@ -63,16 +74,17 @@ def main():
     ap.add_argument("--cases", default=",".join(CASES))
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--cap", type=int, default=6000, help="most iterations of a march")
-    ap.add_argument("--before", choices=("fixed", "zyx"), default="fixed",
-                    help="the 'before' march: the fixed sequence, or the adaptive march with "
-                    "the z-y-x sweep order of 0.5.0")
+    ap.add_argument("--before", choices=tuple(BEFORE), default="fixed",
+                    help="the 'before' march: the fixed sequence; the adaptive march with "
+                    "the z-y-x sweep order of 0.5.0; or with 0.5.1's lagged downstream "
+                    "condition")
     args = ap.parse_args()
     init_warp()
-    before = ("the fixed sequence" if args.before == "fixed"
-              else "the adaptive march with z-y-x sweeps (0.5.0)")
+    before = BEFORE[args.before][0]
     print(f"steady march to each case's steady_tolerance, device {args.device}, at most "
           f"{args.cap} iterations; before: {before}; after: the adaptive march, sweeps "
-          f"{'-'.join('xyz'[a] for a in FlowSolver.SWEEP_ORDER)}\n")
+          f"{'-'.join('xyz'[a] for a in FlowSolver.SWEEP_ORDER)}, downstream condition "
+          f"{FlowSolver.DOWNSTREAM_ROW}\n")
     print("| case | grid | M | before: iterations | max abs R | wall | after: iterations "
           "| max abs R | wall | highest / last theta_max | CL before / after | CM before / after |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -80,8 +92,8 @@ def main():
         path = ROOT / "cases" / name if not Path(name).exists() else Path(name)
         case = load_case(path)
         grid = build_grid(case)
-        b = (march(case, grid, args.device, True, args.cap) if args.before == "fixed"
-             else march(case, grid, args.device, False, args.cap, order=(2, 1, 0)))
+        b = march(case, grid, args.device, args.before == "fixed", args.cap,
+                  **BEFORE[args.before][1])
         a = march(case, grid, args.device, False, args.cap)
         loads = lambda k: " / ".join("-" if m[k] is None else f"{m[k]:+.5f}"  # noqa: E731
                                      for m in (b, a))

@@ -70,10 +70,16 @@ def operators(solver):
     # L_xi at theta 1 (no delta_xi terms): rows (a, b, c) = (-km, 1 + kp + km, -kp)
     st.phi.zero_()
     wp.launch(KS.x_diagonals_kernel, dim=s.shape, inputs=[
-        st.phi, s.tsp_grid, s.coef, s.theta, s.alpha, s.alpha_sup, s.a, s.b, s.c],
+        st.phi, s.tsp_grid, s.coef, s.scheme, s.theta, s.alpha, s.alpha_sup, s.a, s.b, s.c],
         device=s.device)
     a, b, c = (x.numpy()[:, :, 0].ravel() for x in (s.a, s.b, s.c))
+    # the boundary rows do not scale with theta: upstream the identity, downstream
+    # dphi_N = kappa dphi_{N-1} (kappa 0 with the condition lagged): kept apart
+    down = -a[(nx - 1) * ny:].copy()
+    a[(nx - 1) * ny:] = 0.0
     Ax = sp.diags([-a[ny:], 1.0 - b, -c[:-ny]], [-ny, 0, ny], format="csc")
+    Dx = sp.csc_matrix((-down, ((nx - 1) * ny + np.arange(ny), (nx - 2) * ny + np.arange(ny))),
+                       shape=(n, n))
     # L_eta (sweeps.y_sweep_source at theta 1)
     m = s.metrics
     lo = np.tile(m.chord_face[:-1] * m.inv_hy[:-1] * m.inv_wy, nx)
@@ -81,15 +87,15 @@ def operators(solver):
     interior = np.repeat((np.arange(nx) > 0) & (np.arange(nx) < nx - 1), ny)
     lo, hi = lo * interior, hi * interior
     Ay = sp.diags([lo[1:], -(lo + hi), hi[:-1]], [-1, 0, 1], format="csc")
-    return N, Ax, Ay
+    return N, Ax, Ay, Dx
 
 
-def iteration_matrix(grid, N, Ax, Ay, theta, x_first):
+def iteration_matrix(grid, N, Ax, Ay, Dx, theta, x_first):
     """The dense iteration matrix on the interior stations (i = 1 .. nx-2)."""
     nx, ny = len(grid.xi), len(grid.y)
     n = nx * ny
     eye = sp.identity(n, format="csc")
-    lx, ly = sla.splu(eye - theta * Ax), sla.splu(eye - theta * Ay)
+    lx, ly = sla.splu(eye - theta * Ax + Dx), sla.splu(eye - theta * Ay)
     inner = np.arange(ny, (nx - 1) * ny)
     cols = []
     for q in range(inner.size):
@@ -109,6 +115,9 @@ def main():
     ap.add_argument("--thetas", default="2,5,20,1000")
     ap.add_argument("--unswept", action="store_true", help="the planform with 0 sweep")
     ap.add_argument("--coarse", action="store_true", help="12 chord, 8 semispan points")
+    ap.add_argument("--downstream", choices=("implicit", "lagged"),
+                    default=FlowSolver.DOWNSTREAM_ROW,
+                    help="the downstream condition a row of L_xi (0.5.2 on) or lagged (0.5.1)")
     args = ap.parse_args()
     text = Path(args.case).read_text()
     keys = {}
@@ -124,14 +133,16 @@ def main():
     case = parse_case(text, Path(args.case).name)
     grid = build_grid(case)
     init_warp()
-    N, Ax, Ay = operators(FlowSolver(case, grid, device="cpu", graphs=False,
+    solver = type("Solver", (FlowSolver,), {"DOWNSTREAM_ROW": args.downstream})
+    N, Ax, Ay, Dx = operators(solver(case, grid, device="cpu", graphs=False,
                                      lane_march=False, x_diagonals="stored"))
     print(f"{Path(args.case).name}{' unswept' if args.unswept else ''}: M {case.flow.mach:g}, "
-          f"{len(grid.xi)} x {len(grid.y)} stations, max |xi_y| {np.abs(grid.xi_y).max():.2f}")
+          f"{len(grid.xi)} x {len(grid.y)} stations, max |xi_y| {np.abs(grid.xi_y).max():.2f}, "
+          f"downstream condition {args.downstream}")
     print("| theta | spectral radius, x then y | y then x |")
     print("|---|---|---|")
     for theta in (float(t) for t in args.thetas.split(",")):
-        rho = [np.abs(np.linalg.eigvals(iteration_matrix(grid, N, Ax, Ay, theta, x))).max()
+        rho = [np.abs(np.linalg.eigvals(iteration_matrix(grid, N, Ax, Ay, Dx, theta, x))).max()
                for x in (True, False)]
         print(f"| {theta:g} | {rho[0]:.5f} | {rho[1]:.5f} |", flush=True)
 

@@ -82,7 +82,9 @@ CASES = [
     # untapered AR 5, M 0.875, a shock: fixed 3970 iterations, adaptive 550 (far-field mode)
     ("rectangular transonic", ar5_coarse(), None, ZXY, 0.25, 1e-6, False),
     # the RAE wing-body (tapered, swept) from theta_max 1e3: stable with the z-x-y sweeps,
-    # doubled to 8000 (fixed 1150 iterations, adaptive 1040)
+    # doubled to 8000, where the downstream condition solved in the x-sweep (0.5.2) has it
+    # cut once to 2000 (fixed 940 iterations, adaptive 840; with the condition lagged,
+    # never cut: 1150 and 1040)
     ("rae wing-body from 1e3", RAE, 1e3, ZXY, 1.0, 1e-6, False),
     # the same with 0.5.0's z-y-x sweeps, where theta 1e3 diverges at once on this grid:
     # the march must put the state back and cut theta (to 8-31: 1230 iterations; the
@@ -109,8 +111,8 @@ def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_st
     if too_large:   # cut at least twice, put back
         assert cuts >= 2
         assert max(thetas[1:]) < theta_start
-    elif theta_start is not None:   # a stable start is only raised
-        assert cuts == 0 and max(thetas) > theta_start
+    elif theta_start is not None:   # a stable start is raised, never cut below itself
+        assert min(thetas) >= theta_start and max(thetas) > theta_start
 
 
 def sheared_flat_wing():
@@ -127,9 +129,11 @@ def sheared_flat_wing():
                       "sheared_flat_wing")
 
 
-# (sweep order, bounds of phi's growth per iteration at theta 20); measured 0.9948 and
-# 1.2383. The spectral radii of the 2-D model of these modes on this grid
-# (scripts/sweep_order_model.py --coarse --unswept): 0.99935 and 1.23833
+# (sweep order, bounds of phi's growth per iteration at theta 1000); measured 0.99065 and
+# 2.62008. The spectral radii of the 2-D model of these modes on this grid
+# (scripts/sweep_order_model.py --coarse --unswept --thetas 1000): 0.99999 and 2.62008.
+# With the downstream condition lagged (0.5.1) z-y-x grew from theta ~3 (1.23833 at 20);
+# solved in the x-sweep (0.5.2), z-y-x is stable to theta 100 and grows at 1000
 SWEEP_ORDERS = [(ZXY, 0.0, 1.0), (ZYX, 1.1, np.inf)]
 
 
@@ -137,7 +141,7 @@ SWEEP_ORDERS = [(ZXY, 0.0, 1.0), (ZYX, 1.1, np.inf)]
 def test_sweep_order_on_a_sheared_grid(order, low, high):
     """Modes uniform in z see only L_xi and L_eta; whose coefficients do not commute on
     a sheared grid (L_xi's vary with the station). Solved y then x they grow at theta
-    20; x then y they decay (the pseudo-time iteration's stability, a bound 1)."""
+    1000; x then y they decay (the pseudo-time iteration's stability, a bound 1)."""
     from aerowarp.solver import STEADY
     case = sheared_flat_wing()
     s = type("Solver", (FlowSolver,), {"SWEEP_ORDER": order})(case, build_grid(case),
@@ -147,7 +151,7 @@ def test_sweep_order_on_a_sheared_grid(order, low, high):
     f[0] = 0.0           # phi = 0 upstream
     f[-1] = f[-2]        # phi_x = 0 downstream
     s.phi.assign(np.repeat(f[:, :, None], nz, axis=2))
-    s.set_time_weights(STEADY, 1.0, 0.0, pseudo=[20.0])
+    s.set_time_weights(STEADY, 1.0, 0.0, pseudo=[1000.0])
     amp = []
     for _ in range(10):
         for _ in range(20):
@@ -156,3 +160,52 @@ def test_sweep_order_on_a_sheared_grid(order, low, high):
     rate = (amp[-1] / amp[-3]) ** (1 / 40)
     print(f"{order}: growth per iteration {rate:.4f}")
     assert low < rate < high
+
+
+def flat_rectangular_wing():
+    """cases/rectangular_wing_ar5.toml as a flat plate at zero incidence, linear equation
+    at M 0.7, on a coarse half span: R is linear and unforced, so phi is its own error,
+    and a phi = f(x) uniform in y and z stays so (no y or z flux, no jump at the cut)."""
+    text = (CASES_DIR / "rectangular_wing_ar5.toml").read_text()
+    for key, value in dict(section='"flat"', thickness="0.0", points_on_chord=12,
+                           points_on_semispan=8, tip_spacing=0.3, edge_spacing=0.05,
+                           plane_spacing=0.08).items():
+        text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, flags=re.M)
+    text = text.replace("mach = 0.875", "mach = 0.7").replace('"ames"', '"linear"')
+    return parse_case(text.replace("[grid]\n", '[grid]\nspan = "half"\n'), "flat_ar5")
+
+
+# (DOWNSTREAM_ROW, the decay of phi = f(x) an iteration at theta 1e8, its bounds)
+DOWNSTREAM_ROWS = [("lagged", "analytic"), ("implicit", 1e-4)]
+
+
+@pytest.mark.parametrize("row, bound", DOWNSTREAM_ROWS, ids=[r for r, _ in DOWNSTREAM_ROWS])
+def test_downstream_condition_in_the_x_sweep(row, bound):
+    """The smooth error phi = f(x) (uniform in y and z: it sees L_xi alone) at a theta so
+    large that the x-sweep solves E phi_xx = 0 along each line. With the downstream
+    condition phi_x = 0 imposed only after the iteration (an identity row: phi held at
+    x_N in the sweep) the line solve gives the straight line through (x_0, 0) and
+    (x_N, p), and the condition then moves p to its value at x_{N-1}: phi decays by
+    exactly (x_{N-1} - x_0) / (x_N - x_0) an iteration, the far field's slow mode. With
+    the condition a row of L_xi it is gone in one iteration."""
+    from aerowarp.solver import STEADY
+    case = flat_rectangular_wing()
+    grid = build_grid(case)
+    s = type("Solver", (FlowSolver,), {"DOWNSTREAM_ROW": row})(case, grid, graphs=False)
+    nx, ny, nz = s.shape
+    x = grid.x[:, 0]
+    f = np.sin(np.pi * (x - x[0]) / (x[-1] - x[0]))   # phi = 0 upstream
+    f[-1] = f[-2]                                    # phi_x = 0 downstream
+    s.phi.assign(np.broadcast_to(f[:, None, None], s.shape).copy())
+    s.set_time_weights(STEADY, 1.0, 0.0, pseudo=[1e8])
+    amp = []
+    for _ in range(8):
+        s.iterate()
+        amp.append(np.abs(s.phi.numpy()).max())
+    rate = amp[-1] / amp[-2]
+    print(f"{row}: max|phi| {amp}, decay an iteration {rate:.6f}")
+    if bound == "analytic":
+        expected = (x[-2] - x[0]) / (x[-1] - x[0])
+        assert abs(rate - expected) < 1e-6, (rate, expected)
+    else:
+        assert amp[0] < bound * np.abs(f).max()

@@ -13,6 +13,7 @@ from aerowarp.case import parse_case
 from aerowarp.grid import build_grid
 from aerowarp.kernels import residual as KR
 from aerowarp.kernels import sweeps as KS
+from aerowarp.kernels.structs import TS_A0
 from aerowarp.metrics import MASK_WAKE, MASK_WING
 from aerowarp.solver import BDF2, FlowSolver
 
@@ -240,7 +241,8 @@ def x_diagonals_launch(s, form):
     if form == "solver":
         return launches.get("residual + x-diagonals") or launches["x-diagonals"]
     return lambda: wp.launch(KS.x_diagonals_kernel, dim=s.shape, inputs=[
-        s.phi, s.tsp_grid, s.coef, s.theta, s.alpha, s.alpha_sup, s.a, s.b, s.c],
+        s.phi, s.tsp_grid, s.coef, s.scheme, s.theta, s.alpha, s.alpha_sup, s.a, s.b,
+        s.c],
         device=s.device)
 
 
@@ -349,8 +351,9 @@ def _tridiag(lo, hi):
 
 def _x_diagonals_reference(s, phi, theta, alpha, alpha_sup):
     """L_xi's rows (a, b, c) in NumPy from the documented formulas (i-2 term dropped),
-    identity rows on the boundaries and in the body; and whether the backward
-    (supersonic) part is present somewhere."""
+    identity rows upstream and in the body, downstream the increment form of
+    phi_t + phi_x = 0 (dphi_N = q dphi_{N-1} / (a0/dt + q), q = 1/dx of the last cell);
+    and whether the backward (supersonic) part is present somewhere."""
     g, t = s.grid, s.coefficients
     nx, ny, nz = s.shape
     ihx = np.r_[0, 1 / np.diff(g.xi), 0]
@@ -378,6 +381,8 @@ def _x_diagonals_reference(s, phi, theta, alpha, alpha_sup):
         if bp is not None:  # interior points: identity rows
             ra, rb, rc = (np.where(bp.inside[i][None], v0, q) for v0, q in ((0.0, ra), (1.0, rb), (0.0, rc)))
         a[i], b[i], c[i] = ra[0], rb[0], rc[0]
+    q = 1.0 / ((g.xi[-1] - g.xi[-2]) * g.chord)
+    a[-1] = -(q / (s.scheme.numpy()[TS_A0] + q))[:, None]
     return a, b, c, bool(np.any(mu != 0))
 
 
@@ -418,10 +423,11 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
         return
     x_diagonals_launch(s, form)()
     a, b, c = s.a.numpy(), s.b.numpy(), s.c.numpy()
-    np.testing.assert_allclose(a[1:-1], ra[1:-1], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(a[1:], ra[1:], rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(b[1:-1], rb[1:-1], rtol=1e-12)
     np.testing.assert_allclose(c[1:-1], rc[1:-1], rtol=1e-12, atol=1e-14)
-    assert np.all(b[[0, -1]] == 1) and np.all(a[[0, -1]] == 0) and np.all(c[[0, -1]] == 0)
+    assert np.all(b[[0, -1]] == 1) and np.all(a[0] == 0) and np.all(c[[0, -1]] == 0)
+    assert np.all((a[-1] < 0) & (a[-1] > -1))   # the time term on: kappa below 1
 
 
 def test_pcr_iterations_match_thomas(device):

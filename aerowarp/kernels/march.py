@@ -21,7 +21,7 @@ import functools
 import warp as wp
 
 from .cut import z_flux_above, z_flux_below
-from .farfield import outer_flux_term
+from .farfield import downstream_coupling, outer_flux_term
 from .structs import TS_A0, TS_A1, TS_A2, TS_B0, TS_B1, TS_B2, TS_B3, TSPCoef, TSPGrid, f64
 from .sweeps import x_diagonal_row
 
@@ -96,7 +96,8 @@ def make_residual_march(width: int):
         iwy = g.inv_wy[j]
         zero = vec()
         one = vec(f64(1.0))
-        # the boundary rows i = 0, nx-1: R = 0, identity rows of L_xi
+        # the boundary rows i = 0, nx-1: R = 0; L_xi's rows the identity upstream and the
+        # downstream condition's increment form (sweeps.x_diagonal_row)
         for ie in range(2):
             i = ie * (nx - 1)
             rhs[i, j, r] = zero
@@ -104,6 +105,7 @@ def make_residual_march(width: int):
             a[i, j, r] = zero
             b[i, j, r] = one
             c[i, j, r] = zero
+        a[nx - 1, j, r] = vec(-downstream_coupling(g, ts, nx, j))
         # stations of phi_eta (one-sided at the ends, the mirror at a symmetry plane) and
         # of the y-faces below (j-1/2) and above (j+1/2)
         ja = wp.max(j - 1, 0)
@@ -224,7 +226,7 @@ def make_residual_march(width: int):
                 bv = vec()
                 cv = vec()
                 for q in range(W):
-                    row = x_diagonal_row(phis, g, co, theta, alpha, alpha_sup, i, j, k0 + q)
+                    row = x_diagonal_row(phis, g, co, ts, theta, alpha, alpha_sup, i, j, k0 + q)
                     av[q] = row[0]
                     bv[q] = row[1]
                     cv[q] = row[2]

@@ -103,7 +103,7 @@ def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dt
     i, j, k = wp.tid()
     store_residual(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, theta, rhs, res,
                    i, j, k)
-    v = x_diagonal_row(phi, g, co, theta, alpha, alpha_sup, i, j, k)
+    v = x_diagonal_row(phi, g, co, ts, theta, alpha, alpha_sup, i, j, k)
     a[i, j, k] = v[0]
     b[i, j, k] = v[1]
     c[i, j, k] = v[2]

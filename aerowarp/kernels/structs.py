@@ -43,6 +43,7 @@ TS_FIRST = 12      # 12..18: a, b of a step taken from rest (first order: one le
 TS_REGULAR = 19    # 19..25: a, b of every later step; a step scales one set into 0..6
 TS_OUTER_M = 26    # M on non-reflecting upper/lower faces, 0 with 'paper' walls
 TS_OUTER_BETA = 27 # sqrt(M^2 - 1) there in a supersonic free stream, else 0
+TS_DOWNSTREAM = 28 # 1: the downstream condition a row of L_xi (implicit); 0: identity (lagged)
 TS_SIZE = 32
 
 # counters[]: iteration index into the pseudo-time sequence, steps taken, sub-iterations

@@ -14,6 +14,7 @@ import functools
 import warp as wp
 
 from .body import body_blocks_x_face, near_body
+from .farfield import downstream_coupling
 from .fluxes import dflux, x_face_u
 from .structs import MASK_WING, TS_NONREFLECT, TS_OUTER_BETA, TSPCoef, TSPGrid, f64
 
@@ -22,14 +23,18 @@ wp.set_module_options({"enable_backward": False})
 
 @wp.func
 def x_diagonal_row(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
-                   theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
-                   alpha_sup: wp.array(dtype=f64), i: int, j: int, k: int):
-    """(a, b, c) of row i of L_xi = 1 + alpha delta_xi^back - theta N'_xi (EO-linearised)."""
+                   ts: wp.array(dtype=f64), theta: wp.array(dtype=f64),
+                   alpha: wp.array(dtype=f64), alpha_sup: wp.array(dtype=f64),
+                   i: int, j: int, k: int):
+    """(a, b, c) of row i of L_xi = 1 + alpha delta_xi^back - theta N'_xi (EO-linearised);
+    the last row the downstream condition's increment form (farfield.downstream_coupling)."""
     nx = phi.shape[0]
     inside = False
     if near_body(g, i, j, k):
         inside = g.body_inside[i, j, k] != 0
-    if i == 0 or i == nx - 1 or inside:  # identity rows: boundaries, interior of the body
+    if i == nx - 1:
+        return wp.vec3d(-downstream_coupling(g, ts, nx, j), f64(1.0), f64(0.0))
+    if i == 0 or inside:  # identity rows: phi = 0 upstream, the interior of the body
         return wp.vec3d(f64(0.0), f64(1.0), f64(0.0))
     ch = g.chord[j]
     th = theta[j]
@@ -70,12 +75,13 @@ def x_diagonal_row(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
 
 @wp.kernel
 def x_diagonals_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
-                       theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
-                       alpha_sup: wp.array(dtype=f64), a: wp.array3d(dtype=f64),
-                       b: wp.array3d(dtype=f64), c: wp.array3d(dtype=f64)):
+                       ts: wp.array(dtype=f64), theta: wp.array(dtype=f64),
+                       alpha: wp.array(dtype=f64), alpha_sup: wp.array(dtype=f64),
+                       a: wp.array3d(dtype=f64), b: wp.array3d(dtype=f64),
+                       c: wp.array3d(dtype=f64)):
     """L_xi's diagonals at every point (:func:`x_diagonal_row`)."""
     i, j, k = wp.tid()
-    v = x_diagonal_row(phi, g, co, theta, alpha, alpha_sup, i, j, k)
+    v = x_diagonal_row(phi, g, co, ts, theta, alpha, alpha_sup, i, j, k)
     a[i, j, k] = v[0]
     b[i, j, k] = v[1]
     c[i, j, k] = v[2]
@@ -265,6 +271,7 @@ def x_sweep_source(lane_type):
         phi: wp.array3d(dtype=f64)
         g: TSPGrid
         co: TSPCoef
+        ts: wp.array(dtype=f64)
         theta: wp.array(dtype=f64)
         alpha: wp.array(dtype=f64)
         alpha_sup: wp.array(dtype=f64)
@@ -273,7 +280,7 @@ def x_sweep_source(lane_type):
     def x_abc(s: XSweep, o: int, m: int, r: int):
         nz = s.phi.shape[2]
         j = r // nz
-        v = x_diagonal_row(s.phi, s.g, s.co, s.theta, s.alpha, s.alpha_sup, m, j, r - j * nz)
+        v = x_diagonal_row(s.phi, s.g, s.co, s.ts, s.theta, s.alpha, s.alpha_sup, m, j, r - j * nz)
         return v[0], v[1], v[2]
 
     return XSweep, x_abc
