@@ -232,8 +232,9 @@ class FlowSolver:
     rows a GPU line solve reads ahead of its recurrence (default
     ``LinePlan.GPU_CHUNK``; 0: none, one memory wait a row; on the CPU only when given).
     ``x_diagonals``: L_xi's diagonals 'stored' by the residual's pass and read by the
-    x-sweep, or formed 'on the fly' from phi inside the x-sweep (a GPU's default where
-    its x-lines are chunked Thomas in float64: three fields neither written nor read).
+    x-sweep (default :attr:`X_DIAGONALS`), or formed 'on the fly' from phi inside the
+    x-sweep (chunked Thomas x-lines in float64: three fields neither written nor read,
+    but slower on an H100).
     """
 
     # Steady march defaults. They set how fast the iteration converges, not what it
@@ -263,10 +264,14 @@ class FlowSolver:
     # the same steady flow (the paper's RAE wing-body: CL equal to 8 digits in the same
     # 810 iterations) but costs more on the CPU (the conversions); docs/flow-solver.md
     LINE_PRECISION = "float64"
-    # L_xi's diagonals: None = formed from phi inside the x-sweep on CUDA (not yet timed
-    # there: 0.5.0's session had no GPU), stored on the CPU (its lane march makes them);
-    # "stored" with line_chunk=0 gives 0.4.1's GPU iteration
-    X_DIAGONALS = None
+    # L_xi's diagonals: "stored" by the residual's pass (fused with it on a GPU) and read by
+    # the x-sweep, or "on the fly" (formed from phi inside a chunked x-sweep: three fields
+    # neither written nor read); None = on the fly on CUDA. Stored, since 0.5.2: on an H100
+    # the x-lines that form their rows took 0.72 ns a point on the paper grid against 0.14
+    # stored, 232.9 against 143.9 us an iteration (4.3M points: 0.309 against 0.243 ns a
+    # point; docs/benchmarks/step_h100_0.5.2.txt); "stored" with line_chunk=0 gives
+    # 0.4.1's GPU iteration
+    X_DIAGONALS = "stored"
     # the downstream condition phi_t + phi_x = 0 in the x-sweep: "implicit" (its increment
     # form the last row of L_xi) or "lagged" (an identity row, phi at nx-1 imposed after
     # the iteration only: 0.5.1 and before). Lagged, the sweeps solve with phi held there

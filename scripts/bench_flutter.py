@@ -15,8 +15,9 @@ wall time of the whole search, the number of responses, the time of one response
 the flutter point, so serial and parallel runs on the same machine sit side by side
 (their flutter points must agree to the digit: the same responses). Nothing is kept
 between runs (each starts in a new folder).
-Cost: on the 2-core CPU about 9.5 minutes serially and 7 with two workers (0.4.1); on
-an H100 31 s serially, 18 s with --batch 8.
+Cost: on the 2-core CPU about 9.5 minutes serially and 7 with two workers (0.4.1; 0.5.2
+took 18 minutes with two workers on a slower day); on an H100 23 s serially, 14 s with
+--batch 8 (0.5.2).
 """
 from __future__ import annotations
 

@@ -166,7 +166,7 @@ def main():
                   ("lane march 1", dict(lane_march=1)), ("lane march 2", dict(lane_march=2)),
                   # the line solves' rows read ahead of the recurrence (default
                   # LinePlan.GPU_CHUNK), none or others; z-lines in place (no transposes)
-                  ("x stored", dict(x_diagonals="stored")),
+                  ("x on the fly", dict(x_diagonals="on the fly")),
                   ("unchunked lines", dict(line_chunk=0)), ("chunk 4", dict(line_chunk=4)),
                   ("chunk 16", dict(line_chunk=16)), ("z in place", dict(z_transposed=False))])
         if args.forms:

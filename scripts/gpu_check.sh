@@ -23,7 +23,7 @@ mkdir -p "$out"
 export PYTHONPATH=/tmp/site:$PWD${PYTHONPATH:+:$PYTHONPATH}
 export WARP_CACHE_PATH=${WARP_CACHE_PATH:-/tmp/warp-cache}
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
-FORMS="thomas lines,x stored,unchunked lines,chunk 4,chunk 16,z in place,lane march 1"
+FORMS="thomas lines,x on the fly,unchunked lines,chunk 4,chunk 16,z in place,lane march 1"
 case "${1:-step}" in
 step)
     timeout 150 python -m pytest -q -x tests/test_tridiag.py tests/test_march.py \
