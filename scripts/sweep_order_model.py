@@ -13,7 +13,11 @@ x then y it is stable (docs/flow-solver.md, "Sweep order"). Dense eigenvalues of
 iteration matrix.
 
     python scripts/sweep_order_model.py [CASE.toml] [--thetas 2,5,20,1000] [--unswept]
-                                        [--coarse]
+                                        [--coarse] [--downstream implicit|lagged]
+
+``--downstream lagged``: L_xi's last row the identity, as until 0.5.1 (0.99935 / 1.23833
+at theta 20 on ``--coarse --unswept``); implicit (0.5.2 on): y then x is stable there up
+to theta 100 and grows at 1000 (2.62008), x then y stays below 1.
 
 Default case: cases/agard445_6.toml. Cost: about a minute on one CPU core for the
 coarse grid (--coarse, 54 x 38 stations in xi, y), several on the shipped one.
