@@ -249,9 +249,10 @@ class FlowSolver:
     # planes, before the x-sweep spreads it along the chord (x first made the lagged
     # Kutta condition run away at large theta). x before y: on a sheared grid
     # (xi_y varying from station to station, tapered or kinked planforms) y before x
-    # is unstable above theta ~ 3 for the modes uniform in z, whatever the rest of the
-    # scheme (scripts/sweep_order_model.py --coarse --unswept: spectral radius 1.238 at
-    # theta 20 with y then x, 0.999 with x then y; docs/flow-solver.md, "Sweep order").
+    # makes the modes uniform in z grow: above theta ~ 3 with the downstream condition
+    # lagged (0.5.1), above ~100 with it in the x-sweep (scripts/sweep_order_model.py
+    # --coarse --unswept: spectral radius 2.620 at theta 1000 with y then x, 0.99999 with
+    # x then y; docs/flow-solver.md, "Sweep order", "Downstream condition").
     SWEEP_ORDER = (2, 0, 1)
     # sweeps solved by parallel cyclic reduction (kernels/tridiag.PCRSolve) instead of a
     # thread walking each line; "" (Thomas everywhere): no faster on an H100 on any grid
@@ -535,8 +536,8 @@ class FlowSolver:
                 if not fused:   # else made with the residual
                     out.append(("x-diagonals", lambda: wp.launch(
                         KS.x_diagonals_kernel, dim=sh, inputs=[
-                            s.phi, g, co, self.scheme, self.theta, self.alpha, self.alpha_sup, self.a,
-                            self.b, self.c], device=dev)))
+                            s.phi, g, co, self.scheme, self.theta, self.alpha, self.alpha_sup,
+                            self.a, self.b, self.c], device=dev)))
             else:
                 source = KS.y_sweep_source if axis == 1 else KS.z_sweep_source
                 src = self._sweep_struct(source, plan)

@@ -8,8 +8,9 @@ downstream, zero flux at the spanwise ends). N is the solver's own residual kern
 applied to one z-uniform unit field per station, L_xi its own x-diagonals kernel, L_eta
 the y-sweep's rows (sweeps.y_sweep_source). The factors do not commute where L_xi's
 coefficients (c_j, xi_y) vary from station to station, so the order matters: solved y
-then x the iteration is unstable above theta ~ 3 on a tapered or kinked planform's grid;
-x then y it is stable (docs/flow-solver.md, "Sweep order"). Dense eigenvalues of the
+then x the iteration is unstable on a tapered or kinked planform's grid (above theta ~ 3
+with the downstream condition lagged, above ~100 with it in the x-sweep); x then y it is
+stable (docs/flow-solver.md, "Sweep order"). Dense eigenvalues of the
 iteration matrix.
 
     python scripts/sweep_order_model.py [CASE.toml] [--thetas 2,5,20,1000] [--unswept]

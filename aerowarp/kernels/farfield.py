@@ -17,7 +17,8 @@ diagonal part implicit in the z-sweep too.
 
 import warp as wp
 
-from .structs import TS_A0, TS_A1, TS_A2, TS_DOWNSTREAM, TS_OUTER_BETA, TSPCoef, TSPGrid, f64, time_derivative
+from .structs import (TS_A0, TS_A1, TS_A2, TS_DOWNSTREAM, TS_OUTER_BETA, TSPCoef, TSPGrid, f64,
+                      time_derivative)
 
 wp.set_module_options({"enable_backward": False})
 

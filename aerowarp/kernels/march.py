@@ -102,9 +102,9 @@ def make_residual_march(width: int):
             i = ie * (nx - 1)
             rhs[i, j, r] = zero
             res[i, j, r] = zero
-            a[i, j, r] = zero
             b[i, j, r] = one
             c[i, j, r] = zero
+        a[0, j, r] = zero
         a[nx - 1, j, r] = vec(-downstream_coupling(g, ts, nx, j))
         # stations of phi_eta (one-sided at the ends, the mirror at a symmetry plane) and
         # of the y-faces below (j-1/2) and above (j+1/2)
