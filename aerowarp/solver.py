@@ -46,8 +46,9 @@ from .kernels import timestep as KT
 from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
                               TS_DOWNSTREAM, TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M,
                               TS_REGULAR, TS_RELAX, TS_SIZE, TSPCoef)
-from .kernels.tridiag import (LinePlan, PCRSolve, line_view, plan_lines, stored_diagonals, stored_source,
-                              transpose_first_to_last, transpose_last_to_first)
+from .kernels.tridiag import (LinePlan, PartitionSolve, PCRSolve, line_view, plan_lines,
+                              stored_diagonals, stored_source, transpose_first_to_last,
+                              transpose_last_to_first)
 from .metrics import device_grid, grid_metrics
 from .tangency import rigid_shapes, static_tangency
 
@@ -227,7 +228,12 @@ class FlowSolver:
     numbers to the bit, about three times faster on one CPU thread; default
     :attr:`LANE_MARCH`, None: on the CPU where nz has a lane width); an int gives the
     lanes a thread on any device (1 on a GPU: a thread an x-line). ``pcr_axes``: the
-    sweeps ('x', 'y', 'z') solved by parallel cyclic reduction (default :attr:`PCR_AXES`). ``line_precision``: 'float64'
+    sweeps ('x', 'y', 'z') solved by parallel cyclic reduction (default :attr:`PCR_AXES`).
+    ``partition_axes``: the sweeps solved by the partition method, a thread a segment of
+    ``partition_rows`` rows (defaults :attr:`PARTITION_AXES`, :attr:`PARTITION_ROWS`;
+    :class:`.kernels.tridiag.PartitionSolve`). ``line_form_ahead``: chunked GPU lines form
+    the y/z rows with each chunk's loads (default :attr:`LINE_FORM_AHEAD`).
+    ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
     rows a GPU line solve reads ahead of its recurrence (default
     ``LinePlan.GPU_CHUNK``; 0: none, one memory wait a row; on the CPU only when given).
@@ -258,6 +264,15 @@ class FlowSolver:
     # thread walking each line; "" (Thomas everywhere): no faster on an H100 on any grid
     # measured (docs/benchmarks/step_h100.txt)
     PCR_AXES = ""
+    # sweeps solved by the partition method (kernels/tridiag.PartitionSolve: a thread a
+    # segment of PARTITION_ROWS rows, the interfaces by a reduced system; three launches a
+    # sweep, chains of 2 L + 2 S instead of 2 n): for grids whose lines are too few to fill
+    # a GPU
+    PARTITION_AXES = ""
+    PARTITION_ROWS = 8
+    # chunked GPU lines (LinePlan kind "chunked"): the y/z rows, formed from metrics on the
+    # fly, formed with each chunk's loads (True) or row by row in the recurrence (False)
+    LINE_FORM_AHEAD = False
     # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
     # CPU (its widest lanes dividing nz), the point kernels on a GPU; an int = those lanes
     LANE_MARCH = None
@@ -312,7 +327,9 @@ class FlowSolver:
     def __init__(self, case, grid, device: str | None = None, z_transposed: bool | None = None,
                  graphs: bool | None = None, lane_march: bool | int | None = None,
                  pcr_axes: str | None = None, line_precision: str | None = None,
-                 line_chunk: int | None = None, x_diagonals: str | None = None):
+                 line_chunk: int | None = None, x_diagonals: str | None = None,
+                 partition_axes: str | None = None, partition_rows: int | None = None,
+                 line_form_ahead: bool | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -328,11 +345,24 @@ class FlowSolver:
                                        or isinstance(line_chunk, bool) or line_chunk < 0):
             raise ValueError(f"line_chunk = {line_chunk!r}: the rows read ahead, an int >= 0")
         self.line_chunk = line_chunk
+        self.line_form_ahead = bool(self.LINE_FORM_AHEAD if line_form_ahead is None
+                                    else line_form_ahead)
         if self.DOWNSTREAM_ROW not in ("implicit", "lagged"):
             raise ValueError(f"DOWNSTREAM_ROW = {self.DOWNSTREAM_ROW!r}: 'implicit' or 'lagged'")
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
         if set(self.pcr_axes) - set("xyz"):
             raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
+        self.partition_axes = (self.PARTITION_AXES if partition_axes is None
+                               else str(partition_axes))
+        if set(self.partition_axes) - set("xyz"):
+            raise ValueError(f"partition_axes: letters of 'xyz', got {partition_axes!r}")
+        if set(self.partition_axes) & set(self.pcr_axes):
+            raise ValueError(f"an axis in both pcr_axes ({self.pcr_axes!r}) and "
+                             f"partition_axes ({self.partition_axes!r})")
+        self.partition_rows = self.PARTITION_ROWS if partition_rows is None else partition_rows
+        if (not isinstance(self.partition_rows, numbers.Integral)
+                or isinstance(self.partition_rows, bool) or self.partition_rows < 2):
+            raise ValueError(f"partition_rows = {partition_rows!r}: a segment's rows, an int >= 2")
         width = KM.lane_width(nz)
         if lane_march is None:
             lane_march = self.LANE_MARCH
@@ -413,7 +443,7 @@ class FlowSolver:
                                           for _ in range(2))
         # the i of each z-line i*ny + j (the z sweeps' coefficients: no division per unknown)
         self.line_i = arr(np.repeat(np.arange(nx, dtype=np.int32), ny), wp.int32)
-        on_the_fly_ok = (not self.lane_width and "x" not in self.pcr_axes
+        on_the_fly_ok = (not self.lane_width and "x" not in self.pcr_axes + self.partition_axes
                          and self.line_dtype == wp.float64 and line_chunk != 0)
         if x_diagonals is None:
             x_diagonals = self.X_DIAGONALS
@@ -506,8 +536,11 @@ class FlowSolver:
             if sh[axis] == 1:
                 continue
             pcr = "xyz"[axis] in self.pcr_axes
+            part = "xyz"[axis] in self.partition_axes
             if axis == 2 and self.z_transposed and not pcr:  # PCR reads z-lines coalesced
-                plan = plan_lines((nz, nx, ny), 0, lt, dev, chunk=self.line_chunk)
+                plan = (PartitionSolve((1, nz, nx * ny), lt, dev, self.partition_rows) if part
+                        else plan_lines((nz, nx, ny), 0, lt, dev, chunk=self.line_chunk,
+                                        form_ahead=self.line_form_ahead))
                 d, sc = (plan.view(line_view(q, 0)) for q in (self.rhs_t, self.scratch_t))
                 source = KS.z_sweep_source_transposed
                 src = self._sweep_struct(source, plan)
@@ -516,15 +549,18 @@ class FlowSolver:
                     transpose_last_to_first(self.rhs_l, self.rhs_t)
                     plan.launch(src, d, d, sc, source=source)
                     transpose_first_to_last(self.rhs_t, self.rhs_l)
-                sweeps.append(("z-lines (T)", z_route))
+                sweeps.append(("z-lines (T" + (", partition)" if part else ")"), z_route))
                 continue
             chunk = self.line_chunk
             if axis == 0 and on_the_fly:   # a chunked plan on any device (one line a thread)
                 chunk = chunk or LinePlan.GPU_CHUNK
-            plan = (PCRSolve(line_view(self.rhs_l, axis).shape, lt, dev) if pcr
-                    else plan_lines(sh, axis, lt, dev, chunk=chunk))
+            view_shape = line_view(self.rhs_l, axis).shape
+            plan = (PCRSolve(view_shape, lt, dev) if pcr
+                    else PartitionSolve(view_shape, lt, dev, self.partition_rows) if part
+                    else plan_lines(sh, axis, lt, dev, chunk=chunk,
+                                    form_ahead=self.line_form_ahead))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
-            name = f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else "")
+            name = f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else " (partition)" if part else "")
             if axis == 0 and on_the_fly:
                 source, src = KS.x_sweep_source, KS.x_sweep_source(lt)[0]()
                 src.phi, src.g, src.co, src.ts = s.phi, g, co, self.scheme

@@ -11,11 +11,12 @@ transonic switch is live.
     python scripts/bench_step.py --batch 1,8,32 [--devices ...]
 
 On the CPU the lane march (aerowarp/kernels/march.py) is timed beside the point kernels;
-on a GPU the Thomas line solves (rows read ahead in chunks of 8, L_xi formed from phi in
-the x-sweep: the defaults) beside L_xi stored by the residual pass, unchunked lines and
-chunks of 4 and 16, z-lines in place, parallel cyclic reduction,
-float32 lines and the residual march with one or two k-lanes a thread (``--forms``
-picks some).
+on a GPU the Thomas line solves (L_xi stored by the residual pass, rows read ahead in
+chunks of 8: the defaults, "thomas lines") beside L_xi formed from phi in the x-sweep,
+unchunked lines and chunks of 4 and 16, z-lines in place, the y/z rows formed ahead,
+parallel cyclic reduction, the partition method (a thread a segment of 4, 8 or 16
+rows), float32 lines and the residual march with one or two k-lanes a thread
+(``--forms`` picks some).
 ``--batch``: coupled steps of B members marched together (a stream a member on a GPU),
 us per case-step and per case-iteration.
 
@@ -168,7 +169,16 @@ def main():
                   # LinePlan.GPU_CHUNK), none or others; z-lines in place (no transposes)
                   ("x on the fly", dict(x_diagonals="on the fly")),
                   ("unchunked lines", dict(line_chunk=0)), ("chunk 4", dict(line_chunk=4)),
-                  ("chunk 16", dict(line_chunk=16)), ("z in place", dict(z_transposed=False))])
+                  ("chunk 16", dict(line_chunk=16)), ("z in place", dict(z_transposed=False)),
+                  # y/z rows formed with each chunk's loads; lines by the partition method
+                  # (a thread a segment of 8, 4 or 16 rows)
+                  ("form ahead", dict(line_form_ahead=True)),
+                  ("partition xyz", dict(partition_axes="xyz")),
+                  ("partition xyz 4", dict(partition_axes="xyz", partition_rows=4)),
+                  ("partition xyz 16", dict(partition_axes="xyz", partition_rows=16)),
+                  ("partition x", dict(partition_axes="x")),
+                  ("partition yz", dict(partition_axes="yz")),
+                  ("partition x + ahead", dict(partition_axes="x", line_form_ahead=True))])
         if args.forms:
             wanted = [f.strip() for f in args.forms.split(",")]
             unknown = set(wanted) - {f for f, _ in forms}

@@ -103,6 +103,25 @@ def test_parallel_cyclic_reduction_matches_dense_solve(device, dtype, axis, shap
     assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
 
 
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("shape,rows", [((9, 7, 6), 4), ((1, 2, 3), 8), ((82, 3, 2), 8),
+                                        ((82, 3, 2), 11), ((5, 33, 4), 2), ((17, 5, 3), 3),
+                                        ((40, 2, 3), 10), ((41, 2, 3), 10)])
+def test_partitioned_lines_match_dense_solve(device, dtype, axis, shape, rows):
+    """The partition method (a thread a segment of ``rows`` rows, the interfaces by a
+    reduced tridiagonal system): lines of 1 to 82 unknowns, segments that divide the line
+    and not (a last segment of one row: 41 = 4 x 10 + 1), one segment, two-row segments,
+    in place."""
+    a, b, c, d = random_systems(shape, seed=40 + axis)
+    ref = dense_solution(a, b, c, d, axis)
+    wd = WARP_DTYPE[dtype]
+    arrays = [wp.array(q.astype(dtype), dtype=wd, device=device) for q in (a, b, c, d)]
+    solve_lines(*arrays, arrays[3], None, axis, method="partition", rows=rows)
+    err = np.max(np.abs(arrays[3].numpy() - ref)) / np.max(np.abs(ref))
+    assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
+
+
 @pytest.mark.parametrize("axis", [0, 1, 2])
 @pytest.mark.parametrize("shape", [(6, 5, 7), (6, 5, 16)])  # scalar lanes; CPU vectors
 def test_in_place_solution(device, axis, shape):

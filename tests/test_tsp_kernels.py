@@ -279,15 +279,21 @@ def test_residual_matches_numpy_reference(solver, device, form):
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
 
 
-@pytest.mark.parametrize("pcr", [False, True], ids=["thomas", "pcr"])
+@pytest.mark.parametrize("lines", ["thomas", "pcr", "partition", "chunk ahead"])
 @pytest.mark.parametrize("axis", [1, 2])
-def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, pcr):
+def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, lines):
     """The on-the-fly y/z sweep diagonals (metrics, theta_j, the wing cut) against
     dense NumPy solves of the matrices written out from the documented formulas; the
-    lines solved by Thomas (a thread a line) and by parallel cyclic reduction."""
+    lines solved by Thomas (a thread a line), by parallel cyclic reduction and by the
+    partition method (segments of 5 rows: the cut's planes fall inside and on the
+    interfaces), and by a thread a line with 4 rows formed and read ahead."""
     s = solver
-    if pcr:
+    if lines == "pcr":
         s = FlowSolver(s.case, s.grid, device=device, pcr_axes="xyz")
+    elif lines == "partition":
+        s = FlowSolver(s.case, s.grid, device=device, partition_axes="xyz", partition_rows=5)
+    elif lines == "chunk ahead":
+        s = FlowSolver(s.case, s.grid, device=device, line_chunk=4, line_form_ahead=True)
     g = s.grid
     nx, ny, nz = s.shape
     theta = 0.05 + 0.1 * np.arange(ny) / ny
@@ -300,8 +306,11 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, pcr):
     s.rhs.assign(d)
     # the sweep as FlowSolver.iterate launches it (on CUDA: the transposed z route)
     name = "y-lines" if axis == 1 else ("z-lines (T)" if s.z_transposed else "z-lines")
-    if pcr:
+    if lines == "pcr":
         name = f"{'yz'[axis - 1]}-lines (PCR)"
+    elif lines == "partition":
+        name = ("y-lines (partition)" if axis == 1 else
+                "z-lines (T, partition)" if s.z_transposed else "z-lines (partition)")
     dict(s.iteration_launches)[name]()
     got = s.rhs.numpy()
     coords = g.y if axis == 1 else g.z
@@ -430,15 +439,19 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
     assert np.all((a[-1] < 0) & (a[-1] > -1))   # the time term on: kappa below 1
 
 
-def test_pcr_iterations_match_thomas(device):
+@pytest.mark.parametrize("lines", [dict(pcr_axes="xyz"), dict(partition_axes="xyz"),
+                                   dict(partition_axes="xyz", partition_rows=3)],
+                         ids=["pcr", "partition 8", "partition 3"])
+def test_line_methods_iterate_as_thomas(device, lines):
     """Forty iterations of the factored scheme with every sweep by parallel cyclic
-    reduction against the same with Thomas lines: the same linear systems, so the same
-    potential up to round-off (transonic CASE: the EO switch live)."""
+    reduction, or by the partition method, against the same with Thomas lines: the same
+    linear systems, so the same potential up to round-off (transonic CASE: the EO switch
+    live in L_xi's rows)."""
     case = parse_case(CASE)
     grid = build_grid(case)
     out = []
-    for axes in ("", "xyz"):
-        s = FlowSolver(case, grid, device=device, pcr_axes=axes)
+    for kw in (dict(pcr_axes=""), lines):
+        s = FlowSolver(case, grid, device=device, **kw)
         s.steady(40, 1e-30, parameters=s.adi_parameters())
         out.append(s.phi.numpy().copy())
     scale = np.abs(out[0]).max()

@@ -93,24 +93,27 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
     gte = gam_te[j] + ts[TS_RELAX] * (surface_jump(phi, g, w_up, w_lo, it, j) - gam_te[j])
     gam_te[j] = gte
     nx = phi.shape[0]
-    c = g.chord[j]
+    inv_c = f64(1.0) / g.chord[j]
     prev_x = f64(1.0)
     prev_g = gte
     prev2_x = x1
     prev2_g = gte
-    # the recurrence runs through WAKE_CHUNK points whose inputs are loaded first (a
-    # load after the previous point's store would wait on memory at every point)
+    # G_i = f_i + p_i G_prev + pp_i G_prev2. The coefficients of WAKE_CHUNK points are
+    # formed first from their loaded inputs (independent of G: their divisions overlap);
+    # the recurrence through them is then two multiply-adds a point. (A load after the
+    # previous point's store would wait on memory at every point; a division in the
+    # recurrence would put its latency there too.)
     mv = _ChunkInt()
     xv = _Chunk()
-    gnv = _Chunk()
-    gn1v = _Chunk()
+    fv = _Chunk()
+    pv = _Chunk()
+    ppv = _Chunk()
     for i0 in range(it + 1, nx, WAKE_CHUNK):
         for q in range(WAKE_CHUNK):
             il = wp.min(i0 + q, nx - 1)
             mv[q] = g.mask[il, j]
             xv[q] = g.xi[il]
-            gnv[q] = gam_n[il, j]
-            gn1v[q] = gam_n1[il, j]
+            fv[q] = a1 * gam_n[il, j] + a2 * gam_n1[il, j]
         for q in range(WAKE_CHUNK):
             i = i0 + q
             if i < nx and mv[q] == MASK_WAKE:
@@ -118,21 +121,27 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
                 # second-order backward difference on the non-uniform points (prev2, prev, i)
                 h1 = xi_i - prev_x
                 h2 = prev_x - prev2_x
-                cg = (f64(2.0) * h1 + h2) / (h1 * (h1 + h2))
-                cp = -(h1 + h2) / (h1 * h2)
-                cpp = h1 / (h2 * (h1 + h2))
-                if i == it + 1:
-                    cg = f64(1.0) / h1
-                    cp = -f64(1.0) / h1
-                    cpp = f64(0.0)
+                cg = f64(1.0) / h1
+                cp = -cg
+                cpp = f64(0.0)
+                if i != it + 1:
+                    r = f64(1.0) / (h1 * h2 * (h1 + h2))
+                    cg = (f64(2.0) * h1 + h2) * h2 * r
+                    cp = -(h1 + h2) * (h1 + h2) * r
+                    cpp = h1 * h1 * r
                 # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0
-                num = -(a1 * gnv[q] + a2 * gn1v[q]) - (cp * prev_g + cpp * prev2_g) / c
-                den = a0 + cg / c
-                gi = num / den
-                gam[i, j] = gi
+                inv_den = f64(1.0) / (a0 + cg * inv_c)
+                fv[q] = -fv[q] * inv_den
+                pv[q] = -cp * inv_c * inv_den
+                ppv[q] = -cpp * inv_c * inv_den
                 prev2_x = prev_x
-                prev2_g = prev_g
                 prev_x = xi_i
+        for q in range(WAKE_CHUNK):
+            i = i0 + q
+            if i < nx and mv[q] == MASK_WAKE:
+                gi = fv[q] + pv[q] * prev_g + ppv[q] * prev2_g
+                gam[i, j] = gi
+                prev2_g = prev_g
                 prev_g = gi
 
 

@@ -60,6 +60,8 @@ __all__ = [
     "make_chunked_line_solver",
     "LinePlan",
     "PCRSolve",
+    "PartitionSolve",
+    "make_partition_kernels",
     "plan_lines",
     "solve_lines",
     "transpose_last_to_first",
@@ -322,7 +324,8 @@ def make_line_solver(dtype, lanes: int, along: str = "inner", masked: bool = Tru
 
 
 @functools.cache
-def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=stored_source):
+def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=stored_source,
+                             form_ahead: bool = False):
     """Thomas kernel, a thread a line, reading ``chunk`` rows ahead (GPU).
 
     A thread's recurrence waits on memory at every row when each row's loads follow
@@ -332,7 +335,9 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
     then runs the recurrence through them and stores; the backward sweep likewise
     (diagonals formed on the fly, by a source without ``reads_fields``, are formed in the
     recurrence's loop: their reads are of small cached metric arrays). The
-    arithmetic is :func:`make_line_solver`'s, in its order. Arguments and launch dim as
+    arithmetic is :func:`make_line_solver`'s, in its order. ``form_ahead``: rows formed
+    on the fly are formed with the chunk's loads too (their metric reads in flight
+    together, at the cost of registers). Arguments and launch dim as
     :func:`make_line_solver` with one lane (``n_outer * n_inner`` or ``n_outer``).
     """
     if along not in ("inner", "outer"):
@@ -342,7 +347,7 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
     by_inner = along == "inner"
     # diagonals read from fields are loaded with the chunk; those formed on the fly from
     # 1-D metrics (cached) are formed row by row, sparing the chunk's registers
-    ahead = getattr(source, "reads_fields", False)
+    ahead = getattr(source, "reads_fields", False) or bool(form_ahead)
     vec = lane_vector(dtype, P)
     one = dtype(1.0)
 
@@ -400,7 +405,7 @@ def make_chunked_line_solver(dtype, chunk: int, along: str = "inner", source=sto
                     x_prev = av[q] - cv[q] * x_prev
                     x[o, m, r] = x_prev
 
-    name = f"thomas_chunked_{abc.key}_{dtype.__name__}_p{P}_{along}"
+    name = f"thomas_chunked_{abc.key}_{dtype.__name__}_p{P}_{along}{'_ahead' if ahead else ''}"
     return wp.kernel(thomas_chunked, name=name, module="unique", module_options=_MODULE_OPTIONS)
 
 
@@ -499,6 +504,177 @@ class PCRSolve:
         return f"parallel cyclic reduction, {self.levels} levels, a thread an unknown"
 
 
+# ---------------------------------------------------------------- partitioned lines
+@functools.cache
+def make_partition_kernels(dtype, segments: int, source=stored_source):
+    """The three kernels of a partitioned line solve (Wang's partition method, a GPU form).
+
+    A line of n rows is cut into ``segments`` segments of L = ceil(n / segments) rows
+    (L >= 2). The last row of every segment but the last is an *interface* row t_s; the
+    other rows of segment s are its interior. With the interfaces X_{s-1} = x[t_{s-1}]
+    and X_s = x[t_s] given, an interior row is x_m = y_m + alpha_m X_{s-1} + beta_m X_s,
+    where the interior block T_s (a principal block of the line's matrix) solves
+    T_s y = d, T_s alpha = -a_lo e_first, T_s beta = -c_last e_last.
+
+    1. ``segment``, a thread a (line, segment): Thomas through the interior with the three
+       right sides (one reciprocal a row); y into ``x``, alpha into ``alpha``, beta into
+       ``cp`` (the forward sweep's c' there first). The chain is 2 L long, not 2 n.
+    2. ``reduced``, a thread a line: the interface rows, with the interiors substituted,
+       form a tridiagonal system in X (a Schur complement: diagonally dominant where the
+       line's matrix is): A_s = a_t alpha_{t-1}, B_s = b_t + a_t beta_{t-1} +
+       c_t alpha_{t+1}, C_s = c_t beta_{t+1}, D_s = d_t - a_t y_{t-1} - c_t y_{t+1}. Its
+       ``segments - 1`` rows are loaded first, then solved in registers; X into x[t_s].
+    3. ``combine``, a thread a row: x_m += alpha_m X_{s-1} + beta_m X_s.
+
+    The arithmetic differs from Thomas's only in its order (round-off). Launch dims: the
+    line view's (n_outer, segments, n_inner), (n_outer, n_inner) and its shape.
+    """
+    Struct, abc = source(dtype)
+    S = int(segments)
+    if S < 2:
+        raise ValueError(f"segments must be at least 2, got {segments!r}")
+    zero, one = dtype(0.0), dtype(1.0)
+    red = lane_vector(dtype, S)   # the reduced rows in registers (S - 1 used)
+
+    def segment(src: Struct, d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype),
+                cp: wp.array3d(dtype=dtype), alpha: wp.array3d(dtype=dtype), rows: int):
+        o, s, r = wp.tid()
+        n = d.shape[1]
+        lo = s * rows
+        if lo >= n:
+            return
+        last = lo + rows >= n
+        e = wp.min(lo + rows, n) - 1     # the last interior row
+        if not last:
+            e = e - 1
+        c_prev = zero
+        y_prev = zero
+        al_prev = zero
+        for m in range(lo, e + 1):
+            a, b, c = abc(src, o, m, r)
+            if m == lo:
+                rcp = one / b
+                y_prev = d[o, m, r] * rcp
+                al_prev = zero
+                if s > 0:
+                    al_prev = -a * rcp
+            else:
+                rcp = one / (b - a * c_prev)
+                y_prev = (d[o, m, r] - a * y_prev) * rcp
+                al_prev = -a * al_prev * rcp
+            c_prev = c * rcp
+            cp[o, m, r] = c_prev
+            x[o, m, r] = y_prev
+            alpha[o, m, r] = al_prev
+        be_next = zero
+        if not last:
+            be_next = -c_prev
+        cp[o, e, r] = be_next
+        y_next = y_prev
+        al_next = al_prev
+        for q in range(e - lo):
+            m = e - 1 - q
+            cm = cp[o, m, r]
+            y_next = x[o, m, r] - cm * y_next
+            al_next = alpha[o, m, r] - cm * al_next
+            be_next = -cm * be_next
+            x[o, m, r] = y_next
+            alpha[o, m, r] = al_next
+            cp[o, m, r] = be_next
+
+    def reduced(src: Struct, d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype),
+                cp: wp.array3d(dtype=dtype), alpha: wp.array3d(dtype=dtype), rows: int):
+        o, r = wp.tid()
+        n = d.shape[1]
+        count = (n + rows - 1) // rows - 1    # interfaces
+        A = red()
+        B = red()
+        C = red()
+        D = red()
+        for s in range(wp.static(S - 1)):     # every row's loads first, all in flight
+            if s < count:
+                t = (s + 1) * rows - 1
+                a, b, c = abc(src, o, t, r)
+                A[s] = a * alpha[o, t - 1, r]
+                B[s] = b + a * cp[o, t - 1, r] + c * alpha[o, t + 1, r]
+                C[s] = c * cp[o, t + 1, r]
+                D[s] = d[o, t, r] - a * x[o, t - 1, r] - c * x[o, t + 1, r]
+        c_prev = zero
+        y_prev = zero
+        for s in range(wp.static(S - 1)):
+            if s < count:
+                rcp = one / (B[s] - A[s] * c_prev)
+                c_prev = C[s] * rcp
+                y_prev = (D[s] - A[s] * y_prev) * rcp
+                C[s] = c_prev
+                D[s] = y_prev
+        for q in range(wp.static(S - 1)):
+            s = S - 2 - q
+            if s < count:
+                if s < count - 1:
+                    y_prev = D[s] - C[s] * y_prev
+                x[o, (s + 1) * rows - 1, r] = y_prev
+
+    def combine(d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype),
+                cp: wp.array3d(dtype=dtype), alpha: wp.array3d(dtype=dtype), rows: int):
+        o, m, r = wp.tid()
+        n = d.shape[1]
+        s = m // rows
+        t = (s + 1) * rows - 1
+        if t < n - 1 and m == t:
+            return                            # an interface row: solved by ``reduced``
+        v = x[o, m, r]
+        if s > 0:
+            v = v + alpha[o, m, r] * x[o, s * rows - 1, r]
+        if t < n - 1:
+            v = v + cp[o, m, r] * x[o, t, r]
+        x[o, m, r] = v
+
+    key = f"{abc.key}_{dtype.__name__}_s{S}"
+    return tuple(wp.kernel(f, name=f"partition_{f.__name__}_{key}", module="unique",
+                           module_options=_MODULE_OPTIONS)
+                 for f in (segment, reduced, combine))
+
+
+class PartitionSolve:
+    """Partitioned line solves (:func:`make_partition_kernels`) of every line of a line view:
+    ``segments`` threads a line, chains of 2 L + 2 (segments - 1) dependent steps instead of
+    2 n, in three launches. For short lines that are too few to fill a GPU (the paper
+    grid's 2 000 to 4 100 lines). Allocates its two work fields once; :meth:`launch` takes
+    :meth:`LinePlan.launch`'s arguments (``scratch`` unused). ``x`` may be ``d``."""
+
+    kind = "partition"
+
+    def __init__(self, view_shape, dtype, device, rows: int = 8):
+        self.view_shape = tuple(view_shape)
+        self.dtype, self.device = dtype, wp.get_device(device)
+        self.width, self.block, self.lane_type = 1, None, dtype
+        n = self.view_shape[1]
+        if not isinstance(rows, (int, np.integer)) or isinstance(rows, bool) or rows < 2:
+            raise ValueError(f"rows (a segment's rows) must be an int >= 2, got {rows!r}")
+        self.rows = min(int(rows), max(n, 2))
+        self.segments = max(2, -(-n // self.rows))
+        self.cp, self.alpha = (wp.empty(self.view_shape, dtype=dtype, device=self.device)
+                               for _ in range(2))
+
+    def view(self, line_view_array):
+        return line_view_array
+
+    def launch(self, src, d, x, scratch=None, source=stored_source) -> None:
+        seg, red, comb = make_partition_kernels(self.dtype, self.segments, source)
+        n_outer, n, n_inner = self.view_shape
+        args = [d, x, self.cp, self.alpha, self.rows]
+        wp.launch(seg, dim=(n_outer, self.segments, n_inner), inputs=[src, *args],
+                  device=self.device)
+        if n > self.rows:      # one segment: no interfaces
+            wp.launch(red, dim=(n_outer, n_inner), inputs=[src, *args], device=self.device)
+            wp.launch(comb, dim=self.view_shape, inputs=args, device=self.device)
+
+    def describe(self) -> str:
+        return (f"partitioned lines, {self.segments} segments of {self.rows} rows, "
+                "a thread a segment")
+
+
 # ---------------------------------------------------------------- plans
 class LinePlan:
     """How the lines of a line view are solved on a device (chosen once, reused).
@@ -512,7 +688,7 @@ class LinePlan:
     GPU_CHUNK = 8
 
     def __init__(self, view_shape, dtype, device, force_lanes: int | None = None,
-                 chunk: int | None = None):
+                 chunk: int | None = None, form_ahead: bool = False):
         self.view_shape = tuple(view_shape)
         self.dtype = dtype
         self.device = wp.get_device(device)
@@ -520,6 +696,7 @@ class LinePlan:
         self.along = "outer" if n_inner == 1 else "inner"
         self.kind = "scalar"
         self.chunk = 0
+        self.form_ahead = bool(form_ahead)
         if chunk is not None and (not isinstance(chunk, (int, np.integer)) or isinstance(chunk, bool)
                                   or chunk < 0):
             raise ValueError(f"chunk must be an int >= 0 (rows read ahead), got {chunk!r}")
@@ -555,7 +732,8 @@ class LinePlan:
 
     def kernel(self, source=stored_source):
         if self.kind == "chunked":
-            return make_chunked_line_solver(self.dtype, self.chunk, self.along, source)
+            return make_chunked_line_solver(self.dtype, self.chunk, self.along, source,
+                                            self.form_ahead)
         if self.kind == "vector":
             return make_vector_line_solver(self.dtype, self.width, self.block, source)
         return make_line_solver(self.dtype, self.width, self.along, self.masked, source)
@@ -581,11 +759,12 @@ class LinePlan:
 
 
 def plan_lines(shape, axis: int, dtype, device, lanes: int | None = None,
-               chunk: int | None = None) -> LinePlan:
+               chunk: int | None = None, form_ahead: bool = False) -> LinePlan:
     """The :class:`LinePlan` for lines along ``axis`` of fields of ``shape``."""
     n0, n1, n2 = shape
     view_shape = {0: (1, n0, n1 * n2), 1: (n0, n1, n2), 2: (n0 * n1, n2, 1)}[axis]
-    return LinePlan(view_shape, dtype, device, force_lanes=lanes, chunk=chunk)
+    return LinePlan(view_shape, dtype, device, force_lanes=lanes, chunk=chunk,
+                    form_ahead=form_ahead)
 
 
 _TRANSPOSED_BUFFERS = {}
@@ -601,7 +780,7 @@ def _transposed_buffers(shape, dtype, device):
 
 
 def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None,
-                method: str = "thomas", chunk: int | None = None):
+                method: str = "thomas", chunk: int | None = None, rows: int = 8):
     """Solve every line along ``axis`` of the 3-D fields (stored diagonals).
 
     ``x`` may be ``d``. All arrays share shape, dtype and device. ``lanes``
@@ -618,10 +797,11 @@ def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None,
         solve_lines(ta, tb, tc, td, tx, ts, 0, chunk=chunk)
         transpose_first_to_last(tx, x)
         return
-    if method == "pcr":
+    if method in ("pcr", "partition"):
         views = [line_view(q, axis) for q in (a, b, c, d, x)]
-        pcr = PCRSolve(views[3].shape, d.dtype, d.device)
-        pcr.launch(stored_diagonals(*views[:3], d.dtype), views[3], views[4])
+        solve = (PCRSolve(views[3].shape, d.dtype, d.device) if method == "pcr"
+                 else PartitionSolve(views[3].shape, d.dtype, d.device, rows=rows))
+        solve.launch(stored_diagonals(*views[:3], d.dtype), views[3], views[4])
         return
     plan = plan_lines(d.shape, axis, d.dtype, d.device, lanes, chunk)
     v = [plan.view(line_view(q, axis)) for q in (a, b, c, d, x, scratch)]
