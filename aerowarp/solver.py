@@ -231,7 +231,7 @@ class FlowSolver:
     sweeps ('x', 'y', 'z') solved by parallel cyclic reduction (default :attr:`PCR_AXES`).
     ``partition_axes``: the sweeps solved by the partition method, a thread a segment of
     ``partition_rows`` rows (defaults :attr:`PARTITION_AXES`, :attr:`PARTITION_ROWS`;
-    :class:`.kernels.tridiag.PartitionSolve`). ``line_form_ahead``: chunked GPU lines form
+    :class:`.kernels.tridiag.PartitionSolve`; on CUDA the sweeps of few lines). ``line_form_ahead``: chunked GPU lines form
     the y/z rows with each chunk's loads (default :attr:`LINE_FORM_AHEAD`).
     ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
@@ -266,10 +266,14 @@ class FlowSolver:
     PCR_AXES = ""
     # sweeps solved by the partition method (kernels/tridiag.PartitionSolve: a thread a
     # segment of PARTITION_ROWS rows, the interfaces by a reduced system; three launches a
-    # sweep, chains of 2 L + 2 S instead of 2 n): for grids whose lines are too few to fill
-    # a GPU
-    PARTITION_AXES = ""
+    # sweep, chains of 2 L + 2 S instead of 2 n). None: on CUDA the axes with fewer than
+    # PARTITION_MAX_LINES lines, none on the CPU. On an H100 (docs/benchmarks/
+    # step_h100_0.6.0.txt) the paper grid's 2 000 to 4 100 lines a sweep gain (113.8
+    # against 127.7 us an iteration; segments of 4 rows 141.6, of 16 125.8); 4.3M points'
+    # 17 500 to 36 000 lose (0.303 against 0.238 ns a point: the added passes over memory)
+    PARTITION_AXES = None
     PARTITION_ROWS = 8
+    PARTITION_MAX_LINES = 8192
     # chunked GPU lines (LinePlan kind "chunked"): the y/z rows, formed from metrics on the
     # fly, formed with each chunk's loads (True) or row by row in the recurrence (False)
     LINE_FORM_AHEAD = False
@@ -352,8 +356,16 @@ class FlowSolver:
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
         if set(self.pcr_axes) - set("xyz"):
             raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
-        self.partition_axes = (self.PARTITION_AXES if partition_axes is None
-                               else str(partition_axes))
+        if partition_axes is None:
+            partition_axes = self.PARTITION_AXES
+        if partition_axes is None:
+            lines = (ny * nz, nx * nz, nx * ny)
+            fly = (self.X_DIAGONALS if x_diagonals is None else x_diagonals) == "on the fly"
+            partition_axes = "".join(
+                "xyz"[a] for a in range(3) if wp.get_device(dev).is_cuda
+                and lines[a] < self.PARTITION_MAX_LINES and "xyz"[a] not in self.pcr_axes
+                and not (a == 0 and fly))
+        self.partition_axes = str(partition_axes)
         if set(self.partition_axes) - set("xyz"):
             raise ValueError(f"partition_axes: letters of 'xyz', got {partition_axes!r}")
         if set(self.partition_axes) & set(self.pcr_axes):

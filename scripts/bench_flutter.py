@@ -47,6 +47,8 @@ def main(argv=None):
     ap.add_argument("--batch", default="1", help="responses a worker marches together "
                     "(on a GPU side by side on streams), e.g. 1,8: every worker count with "
                     "every batch size")
+    ap.add_argument("--partition", default=None, help="FlowSolver.PARTITION_AXES in this "
+                    "process (one worker): axes ('', 'xyz', ...) or 'auto' (the default rule)")
     args = ap.parse_args(argv)
 
     import os
@@ -57,6 +59,9 @@ def main(argv=None):
     from aerowarp.device import init_warp
     from aerowarp.flutter import flutter_sweep
     init_warp()
+    if args.partition is not None:
+        from aerowarp.solver import FlowSolver
+        FlowSolver.PARTITION_AXES = None if args.partition == "auto" else args.partition
     case = load_case(args.case)
     values = values_of(args.values)
     dev = wp.get_device(args.device)

@@ -131,6 +131,8 @@ def main():
     ap.add_argument("--lane-march", type=int, default=None, help="lanes a thread of the "
                     "residual march for --batch and --aeroelastic (1 on a GPU: a thread an "
                     "x-line; default: FlowSolver.LANE_MARCH)")
+    ap.add_argument("--partition", default=None, help="FlowSolver.PARTITION_AXES for --batch "
+                    "and --aeroelastic: axes ('', 'xyz', ...) or 'auto' (the default rule)")
     ap.add_argument("--ncu-target", action="store_true", help="only a profiler's target: the "
                     "~4.3M grid's solver, 20 steady iterations then 2 more, launched one by "
                     "one (no graphs), on the first device given")
@@ -139,6 +141,8 @@ def main():
         return ncu_target(args.devices.split(",")[0] if args.devices else "cuda:0")
     if args.lane_march is not None and (args.batch or args.aeroelastic):
         FlowSolver.LANE_MARCH = args.lane_march   # (the kernel table has its own forms)
+    if args.partition is not None:
+        FlowSolver.PARTITION_AXES = None if args.partition == "auto" else args.partition
     init_warp()
     devices = args.devices.split(",") if args.devices else available_devices()
     # ~4M: the paper case refined 3x near the wing with gentler stretching (1.06)
@@ -159,23 +163,34 @@ def main():
         # and on a GPU the Thomas lines (a thread a line) beside parallel cyclic reduction
         forms = ([("point kernels", dict(lane_march=False)), ("lane march", dict(lane_march=True))]
                  if not wp.get_device(dev).is_cuda else
-                 [("thomas lines", dict(pcr_axes="")), ("pcr x", dict(pcr_axes="x")),
-                  ("pcr xyz", dict(pcr_axes="xyz")),
-                  ("float32 lines", dict(pcr_axes="", line_precision="float32")),
+                 [("thomas lines", dict(pcr_axes="", partition_axes="")),
+                  ("auto partition", dict()),   # the default: partitioned where lines are few
+                  ("pcr x", dict(pcr_axes="x", partition_axes="")),
+                  ("pcr xyz", dict(pcr_axes="xyz", partition_axes="")),
+                  ("float32 lines", dict(pcr_axes="", partition_axes="",
+                                         line_precision="float32")),
                   ("pcr xyz float32", dict(pcr_axes="xyz", line_precision="float32")),
                   # the residual march with a thread an x-line (every face once) or two
-                  ("lane march 1", dict(lane_march=1)), ("lane march 2", dict(lane_march=2)),
+                  ("lane march 1", dict(lane_march=1, partition_axes="")),
+                  ("lane march 2", dict(lane_march=2, partition_axes="")),
                   # the line solves' rows read ahead of the recurrence (default
                   # LinePlan.GPU_CHUNK), none or others; z-lines in place (no transposes)
-                  ("x on the fly", dict(x_diagonals="on the fly")),
-                  ("unchunked lines", dict(line_chunk=0)), ("chunk 4", dict(line_chunk=4)),
-                  ("chunk 16", dict(line_chunk=16)), ("z in place", dict(z_transposed=False)),
+                  ("x on the fly", dict(x_diagonals="on the fly", partition_axes="")),
+                  ("unchunked lines", dict(line_chunk=0, partition_axes="")),
+                  ("chunk 4", dict(line_chunk=4, partition_axes="")),
+                  ("chunk 16", dict(line_chunk=16, partition_axes="")),
+                  ("z in place", dict(z_transposed=False, partition_axes="")),
                   # y/z rows formed with each chunk's loads; lines by the partition method
                   # (a thread a segment of 8, 4 or 16 rows)
-                  ("form ahead", dict(line_form_ahead=True)),
+                  ("form ahead", dict(line_form_ahead=True, partition_axes="")),
                   ("partition xyz", dict(partition_axes="xyz")),
                   ("partition xyz 4", dict(partition_axes="xyz", partition_rows=4)),
                   ("partition xyz 16", dict(partition_axes="xyz", partition_rows=16)),
+                  ("partition xyz 6", dict(partition_axes="xyz", partition_rows=6)),
+                  ("partition xyz 12", dict(partition_axes="xyz", partition_rows=12)),
+                  # z-lines partitioned in place: no transposes (a warp's threads read
+                  # neighbouring segments of its lines)
+                  ("partition xyz, z in place", dict(partition_axes="xyz", z_transposed=False)),
                   ("partition x", dict(partition_axes="x")),
                   ("partition yz", dict(partition_axes="yz")),
                   ("partition x + ahead", dict(partition_axes="x", line_form_ahead=True))])

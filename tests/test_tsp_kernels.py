@@ -288,7 +288,9 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, lines):
     partition method (segments of 5 rows: the cut's planes fall inside and on the
     interfaces), and by a thread a line with 4 rows formed and read ahead."""
     s = solver
-    if lines == "pcr":
+    if lines == "thomas" and s.partition_axes:   # (a GPU's default for few lines)
+        s = FlowSolver(s.case, s.grid, device=device, partition_axes="")
+    elif lines == "pcr":
         s = FlowSolver(s.case, s.grid, device=device, pcr_axes="xyz")
     elif lines == "partition":
         s = FlowSolver(s.case, s.grid, device=device, partition_axes="xyz", partition_rows=5)
@@ -440,8 +442,11 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
 
 
 @pytest.mark.parametrize("lines", [dict(pcr_axes="xyz"), dict(partition_axes="xyz"),
-                                   dict(partition_axes="xyz", partition_rows=3)],
-                         ids=["pcr", "partition 8", "partition 3"])
+                                   dict(partition_axes="xyz", partition_rows=3),
+                                   dict(partition_axes="xyz", z_transposed=True),
+                                   dict(partition_axes="xyz", z_transposed=False)],
+                         ids=["pcr", "partition 8", "partition 3", "partition z transposed",
+                              "partition z in place"])
 def test_line_methods_iterate_as_thomas(device, lines):
     """Forty iterations of the factored scheme with every sweep by parallel cyclic
     reduction, or by the partition method, against the same with Thomas lines: the same
@@ -450,7 +455,7 @@ def test_line_methods_iterate_as_thomas(device, lines):
     case = parse_case(CASE)
     grid = build_grid(case)
     out = []
-    for kw in (dict(pcr_axes=""), lines):
+    for kw in (dict(pcr_axes="", partition_axes=""), lines):
         s = FlowSolver(case, grid, device=device, **kw)
         s.steady(40, 1e-30, parameters=s.adi_parameters())
         out.append(s.phi.numpy().copy())
