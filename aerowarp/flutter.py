@@ -88,6 +88,11 @@ def sweep_case(case, variable: str, value: float, mach: float | None = None):
 
 # ---------------------------------------------------------------- one response
 _SOLVERS = {}   # per process: (grid key) -> FlowSolver, kept between the points it runs
+# the line solves of a batch's members: Thomas lines (no partitioned sweeps). Side by side
+# the members fill the GPU, so the partition's added passes only cost: on an H100 the
+# paper grid's coupled step took 59.6 against 48.9 us a case-iteration at B = 8 with them
+# (docs/benchmarks/batch_h100_0.6.0.txt)
+BATCH_PARTITION_AXES = ""
 
 
 def _solver(case, device):
@@ -207,7 +212,8 @@ def response_points(cases, variable: str, values, steadies, device="cpu",
             grids[key] = build_grid(pc)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            solver = FlowSolver(pc, grids[key], device=device)
+            solver = FlowSolver(pc, grids[key], device=device,
+                                partition_axes=BATCH_PARTITION_AXES)
             ae, cs, free = from_case(_start_from(pc, solver, steady), solver, free)
         history = AeroelasticHistory.empty(ae.default_steps, ae.n)
         ae.record(history)

@@ -156,7 +156,8 @@ def main():
     if args.aeroelastic:
         return aeroelastic_cost(devices, args.reps)
     if args.batch:
-        return batch_cost(devices, [int(b) for b in args.batch.split(",")], args.reps)
+        return batch_cost(devices, [int(b) for b in args.batch.split(",")], args.reps,
+                          partition_given=args.partition is not None)
     for dev in devices:
         print(f"\ndevice {dev}: {wp.get_device(dev).name}")
         # the CPU's lane march (kernels/march.py) beside its baseline, the point kernels
@@ -190,7 +191,7 @@ def main():
                   ("partition xyz 12", dict(partition_axes="xyz", partition_rows=12)),
                   # z-lines partitioned in place: no transposes (a warp's threads read
                   # neighbouring segments of its lines)
-                  ("partition xyz, z in place", dict(partition_axes="xyz", z_transposed=False)),
+                  ("partition xyz z in place", dict(partition_axes="xyz", z_transposed=False)),
                   ("partition x", dict(partition_axes="x")),
                   ("partition yz", dict(partition_axes="yz")),
                   ("partition x + ahead", dict(partition_axes="x", line_form_ahead=True))])
@@ -344,7 +345,8 @@ def aeroelastic_cost(devices, reps, subiterations: int = 12):
             print(f"  {name:70s} {t:9.3f} ns/point   ratio {t / t_flow:.3f} (budget 1.1)")
 
 
-def batch_cost(devices, sizes, reps, subiterations: int = 12, steps: int = 5):
+def batch_cost(devices, sizes, reps, subiterations: int = 12, steps: int = 5,
+               partition_given: bool = False):
     """Coupled steps of B independent members marched together (aerowarp.aeroelastic.
     march_together: on CUDA a stream a member, every member's step queued before any is
     waited for), the paper grid full span with five plate modes, a fixed count of
@@ -354,6 +356,7 @@ def batch_cost(devices, sizes, reps, subiterations: int = 12, steps: int = 5):
 
     from aerowarp.aeroelastic import (AeroelasticHistory, FarFieldTooCoarseWarning, from_case,
                                       march_together)
+    from aerowarp.flutter import BATCH_PARTITION_AXES
     warnings.simplefilter("ignore", FarFieldTooCoarseWarning)   # a timing, not a result
     base = case_text(1.0).replace('span = "half"', 'span = "full"') + PLATE
     grid = build_grid(parse_case(base.replace("[flow]", "[flow]\nvelocity = 250.0\n"
@@ -373,7 +376,11 @@ def batch_cost(devices, sizes, reps, subiterations: int = 12, steps: int = 5):
                 text = base.replace("[flow]", f"[flow]\nvelocity = {240.0 + m:.1f}\n"
                                     "density = 0.4")
                 case = parse_case(text, f"bench_batch_{m}.toml")
-                flow = FlowSolver(case, grid, device=dev)
+                # a batch's members as aerowarp.flutter builds them (no partitioned
+                # sweeps), a batch of 1 as a lone solver; --partition: both given
+                part = (FlowSolver.PARTITION_AXES if partition_given or b == 1
+                        else BATCH_PARTITION_AXES)
+                flow = FlowSolver(case, grid, device=dev, partition_axes=part)
                 flow.steady(max_iterations=60, tolerance=1e-30, check_every=60)
                 ae, _, _ = from_case(case, flow)
                 flow.set_time_step(ae.dt, subiterations=subiterations)

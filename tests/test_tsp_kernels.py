@@ -295,7 +295,8 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, lines):
     elif lines == "partition":
         s = FlowSolver(s.case, s.grid, device=device, partition_axes="xyz", partition_rows=5)
     elif lines == "chunk ahead":
-        s = FlowSolver(s.case, s.grid, device=device, line_chunk=4, line_form_ahead=True)
+        s = FlowSolver(s.case, s.grid, device=device, line_chunk=4, line_form_ahead=True,
+                       partition_axes="")
     g = s.grid
     nx, ny, nz = s.shape
     theta = 0.05 + 0.1 * np.arange(ny) / ny
