@@ -233,6 +233,8 @@ class FlowSolver:
     ``partition_rows`` rows (defaults :attr:`PARTITION_AXES`, :attr:`PARTITION_ROWS`;
     :class:`.kernels.tridiag.PartitionSolve`; on CUDA the sweeps of few lines). ``line_form_ahead``: chunked GPU lines form
     the y/z rows with each chunk's loads (default :attr:`LINE_FORM_AHEAD`).
+    ``residual_max_registers``: a register cap for the fused residual pass on CUDA
+    (default :attr:`RESIDUAL_MAX_REGISTERS`, None: none).
     ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
     rows a GPU line solve reads ahead of its recurrence (default
@@ -277,6 +279,8 @@ class FlowSolver:
     # chunked GPU lines (LinePlan kind "chunked"): the y/z rows, formed from metrics on the
     # fly, formed with each chunk's loads (True) or row by row in the recurrence (False)
     LINE_FORM_AHEAD = False
+    # the fused residual pass's registers a thread on CUDA (None: as the compiler chooses)
+    RESIDUAL_MAX_REGISTERS = None
     # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
     # CPU (its widest lanes dividing nz), the point kernels on a GPU; an int = those lanes
     LANE_MARCH = None
@@ -333,7 +337,8 @@ class FlowSolver:
                  pcr_axes: str | None = None, line_precision: str | None = None,
                  line_chunk: int | None = None, x_diagonals: str | None = None,
                  partition_axes: str | None = None, partition_rows: int | None = None,
-                 line_form_ahead: bool | None = None):
+                 line_form_ahead: bool | None = None,
+                 residual_max_registers: int | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -351,6 +356,12 @@ class FlowSolver:
         self.line_chunk = line_chunk
         self.line_form_ahead = bool(self.LINE_FORM_AHEAD if line_form_ahead is None
                                     else line_form_ahead)
+        regs = (self.RESIDUAL_MAX_REGISTERS if residual_max_registers is None
+                else residual_max_registers)
+        if regs is not None and (not isinstance(regs, numbers.Integral)
+                                 or isinstance(regs, bool) or not 16 <= regs <= 255):
+            raise ValueError(f"residual_max_registers = {regs!r}: an int from 16 to 255, or None")
+        self.residual_max_registers = regs
         if self.DOWNSTREAM_ROW not in ("implicit", "lagged"):
             raise ValueError(f"DOWNSTREAM_ROW = {self.DOWNSTREAM_ROW!r}: 'implicit' or 'lagged'")
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
@@ -531,8 +542,10 @@ class FlowSolver:
         if self.lane_width:
             out[-1] = ("residual + x-diagonals", self._lane_march_launch())
         elif wp.get_device(dev).is_cuda and not on_the_fly:   # one launch, one read of phi
+            fused_kernel = (KR.residual_x_diagonals_kernel if self.residual_max_registers is None
+                            else KR.residual_x_diagonals_capped(self.residual_max_registers))
             out[-1] = ("residual + x-diagonals", lambda: wp.launch(
-                KR.residual_x_diagonals_kernel, dim=sh, inputs=[
+                fused_kernel, dim=sh, inputs=[
                     s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, co, self.scheme, self.w_up,
                     self.w_lo, s.gam, self.theta, self.alpha, self.alpha_sup, self.rhs,
                     self.res, self.a, self.b, self.c], device=dev))

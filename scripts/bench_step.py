@@ -194,7 +194,11 @@ def main():
                   ("partition xyz z in place", dict(partition_axes="xyz", z_transposed=False)),
                   ("partition x", dict(partition_axes="x")),
                   ("partition yz", dict(partition_axes="yz")),
-                  ("partition x + ahead", dict(partition_axes="x", line_form_ahead=True))])
+                  ("partition x + ahead", dict(partition_axes="x", line_form_ahead=True)),
+                  # the fused residual pass with its registers capped (occupancy)
+                  ("residual regs 64", dict(residual_max_registers=64)),
+                  ("residual regs 80", dict(residual_max_registers=80)),
+                  ("residual regs 96", dict(residual_max_registers=96))])
         if args.forms:
             wanted = [f.strip() for f in args.forms.split(",")]
             unknown = set(wanted) - {f for f, _ in forms}

@@ -90,9 +90,11 @@ def test_lane_march_equals_point_kernels(name, unsteady):
         assert 0.02 < (u > s.coefficients.sonic_u).mean() < 0.98
 
 
-def test_fused_point_kernel_equals_the_two(device):
+@pytest.mark.parametrize("max_registers", [None, 64], ids=["uncapped", "64 registers"])
+def test_fused_point_kernel_equals_the_two(device, max_registers):
     """residual_x_diagonals_kernel (the GPU's one launch) against residual_kernel and
-    x_diagonals_kernel, bit for bit, with the time terms on."""
+    x_diagonals_kernel, bit for bit, with the time terms on; also compiled with its
+    registers capped (spills move data, not arithmetic)."""
     import warp as wp
 
     from aerowarp.kernels import residual as KR
@@ -100,7 +102,9 @@ def test_fused_point_kernel_equals_the_two(device):
                    graphs=False)
     ref = _point_reference(s, 5, True)
     st = s.state
-    wp.launch(KR.residual_x_diagonals_kernel, dim=s.shape, inputs=[
+    kernel = (KR.residual_x_diagonals_kernel if max_registers is None
+              else KR.residual_x_diagonals_capped(max_registers))
+    wp.launch(kernel, dim=s.shape, inputs=[
         st.phi, st.phi_n, st.phi_n1, st.phi_n2, s.tsp_grid, s.coef, s.scheme, s.w_up, s.w_lo,
         st.gam, s.theta, s.alpha, s.alpha_sup, s.rhs, s.res, s.a, s.b, s.c], device=device)
     for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, _outputs(s)):
@@ -213,6 +217,22 @@ def test_x_diagonals_on_the_fly_needs_the_point_residual_and_thomas_lines():
         FlowSolver(case, grid, device="cpu", graphs=False, x_diagonals="fly")
     with pytest.raises(ValueError, match="line_chunk"):
         FlowSolver(case, grid, device="cpu", graphs=False, line_chunk=-2)
+
+
+@pytest.mark.parametrize("kw,message", [
+    (dict(partition_axes="xw"), "partition_axes: letters"),
+    (dict(partition_axes="x", pcr_axes="xy"), "in both pcr_axes"),
+    (dict(partition_rows=1), "partition_rows = 1"),
+    (dict(residual_max_registers=8), "residual_max_registers = 8"),
+    (dict(partition_axes="x", x_diagonals="on the fly", lane_march=False), "on the fly")])
+def test_line_and_register_options_are_checked(kw, message):
+    """Each bad option gets one message naming it; the default rule partitions no sweep
+    on the CPU."""
+    case = parse_case(BODY_CASE)
+    grid = build_grid(case)
+    with pytest.raises(ValueError, match=message):
+        FlowSolver(case, grid, device="cpu", graphs=False, **kw)
+    assert FlowSolver(case, grid, device="cpu", graphs=False).partition_axes == ""
 
 
 def test_x_diagonals_on_the_fly_on_the_cpu_with_its_vector_plans():

@@ -5,6 +5,8 @@ R = c M^2 phi_tt + 2 M^2 phi_xi,t - N(phi), N the flux-difference operator of
 :mod:`.body` after this kernel).
 """
 
+import functools
+
 import warp as wp
 
 from .cut import z_flux_above, z_flux_below
@@ -107,6 +109,16 @@ def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dt
     a[i, j, k] = v[0]
     b[i, j, k] = v[1]
     c[i, j, k] = v[2]
+
+
+@functools.cache
+def residual_x_diagonals_capped(max_registers: int):
+    """:func:`residual_x_diagonals_kernel` compiled with at most ``max_registers`` registers
+    a thread on CUDA (``__maxnreg__``; ignored on the CPU): more threads resident on a
+    streaming multiprocessor (126 registers, 25 % occupancy, uncapped on an H100), at the
+    risk of spills."""
+    return wp.kernel(residual_x_diagonals_kernel.func, cuda_max_registers=int(max_registers),
+                     module="unique", enable_backward=False)
 
 
 @wp.kernel
