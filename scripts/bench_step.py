@@ -133,6 +133,9 @@ def main():
                     "x-line; default: FlowSolver.LANE_MARCH)")
     ap.add_argument("--partition", default=None, help="FlowSolver.PARTITION_AXES for --batch "
                     "and --aeroelastic: axes ('', 'xyz', ...) or 'auto' (the default rule)")
+    ap.add_argument("--residual-registers", type=int, default=None, help="FlowSolver."
+                    "RESIDUAL_MAX_REGISTERS for --batch and --aeroelastic (a register cap of "
+                    "the fused residual pass on CUDA)")
     ap.add_argument("--ncu-target", action="store_true", help="only a profiler's target: the "
                     "~4.3M grid's solver, 20 steady iterations then 2 more, launched one by "
                     "one (no graphs), on the first device given")
@@ -143,6 +146,8 @@ def main():
         FlowSolver.LANE_MARCH = args.lane_march   # (the kernel table has its own forms)
     if args.partition is not None:
         FlowSolver.PARTITION_AXES = None if args.partition == "auto" else args.partition
+    if args.residual_registers is not None:
+        FlowSolver.RESIDUAL_MAX_REGISTERS = args.residual_registers
     init_warp()
     devices = args.devices.split(",") if args.devices else available_devices()
     # ~4M: the paper case refined 3x near the wing with gentler stretching (1.06)

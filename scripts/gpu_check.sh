@@ -15,7 +15,10 @@
 # importable (on the lent machines: ../shared/tools/gpu-warp.sh's pieces installed to
 # /tmp/site). BASELINE_DIR: a folder holding an earlier release's `aerowarp` package
 # (e.g. made here by `git archive v0.4.1 aerowarp | tar -x -C .gpu/bench_old` and
-# carried), timed by the same bench_step.py for the same-run baseline.
+# carried), timed by the same bench_step.py for the same-run baseline. The suite's
+# packages that the lent machines lack (ambiance, dask, distributed, partd, locket, tblib,
+# tornado, zict, meshio, pyevtk) travel as wheels in ./.whl (the device tool's README says
+# how to download them here); `suite` installs them to /tmp/site when the folder is there.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${OUT:-$PWD/gpu-out}
@@ -23,7 +26,7 @@ mkdir -p "$out"
 export PYTHONPATH=/tmp/site:$PWD${PYTHONPATH:+:$PYTHONPATH}
 export WARP_CACHE_PATH=${WARP_CACHE_PATH:-/tmp/warp-cache}
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
-FORMS="thomas lines,x on the fly,unchunked lines,chunk 4,chunk 16,z in place,lane march 1"
+FORMS="thomas lines,auto partition,partition xyz 16,residual regs 64,residual regs 96,unchunked lines,z in place"
 case "${1:-step}" in
 step)
     timeout 150 python -m pytest -q -x tests/test_tridiag.py tests/test_march.py \
@@ -46,7 +49,12 @@ step)
     fi
     ;;
 suite)
-    timeout 450 python -m pytest -q -rs tests > "$out/suite.txt" 2>&1
+    if [ -d .whl ]; then
+        python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl
+    fi
+    par=""
+    python -c "import xdist" 2>/dev/null && par="-n 4"
+    timeout 450 python -m pytest -q -rs $par tests > "$out/suite.txt" 2>&1
     tail -3 "$out/suite.txt"
     timeout 90 python scripts/compare_devices.py > "$out/compare_devices.txt" 2>&1
     tail -6 "$out/compare_devices.txt"
