@@ -234,7 +234,7 @@ class FlowSolver:
     :class:`.kernels.tridiag.PartitionSolve`; on CUDA the sweeps of few lines). ``line_form_ahead``: chunked GPU lines form
     the y/z rows with each chunk's loads (default :attr:`LINE_FORM_AHEAD`).
     ``residual_max_registers``: a register cap for the fused residual pass on CUDA
-    (default :attr:`RESIDUAL_MAX_REGISTERS`, None: none).
+    (default :attr:`RESIDUAL_MAX_REGISTERS`; 0: none).
     ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
     rows a GPU line solve reads ahead of its recurrence (default
@@ -279,8 +279,11 @@ class FlowSolver:
     # chunked GPU lines (LinePlan kind "chunked"): the y/z rows, formed from metrics on the
     # fly, formed with each chunk's loads (True) or row by row in the recurrence (False)
     LINE_FORM_AHEAD = False
-    # the fused residual pass's registers a thread on CUDA (None: as the compiler chooses)
-    RESIDUAL_MAX_REGISTERS = None
+    # the fused residual pass's registers a thread on CUDA (None or 0: as the compiler chooses,
+    # 126 on an H100, 25 % occupancy). 80 (0.6.0): 1.07x and 1.08x an iteration on 4.3M and
+    # 16.8M points, 1.06x for a batch of 32, the paper grid unchanged; 64: 1.10x on the large
+    # grids but 0.95x on the paper grid (docs/benchmarks/step_h100_0.6.0.txt)
+    RESIDUAL_MAX_REGISTERS = 80
     # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
     # CPU (its widest lanes dividing nz), the point kernels on a GPU; an int = those lanes
     LANE_MARCH = None
@@ -358,10 +361,11 @@ class FlowSolver:
                                     else line_form_ahead)
         regs = (self.RESIDUAL_MAX_REGISTERS if residual_max_registers is None
                 else residual_max_registers)
-        if regs is not None and (not isinstance(regs, numbers.Integral)
-                                 or isinstance(regs, bool) or not 16 <= regs <= 255):
-            raise ValueError(f"residual_max_registers = {regs!r}: an int from 16 to 255, or None")
-        self.residual_max_registers = regs
+        if regs is not None and (not isinstance(regs, numbers.Integral) or isinstance(regs, bool)
+                                 or not (regs == 0 or 16 <= regs <= 255)):
+            raise ValueError(f"residual_max_registers = {regs!r}: an int from 16 to 255, or 0 "
+                             "(no cap)")
+        self.residual_max_registers = regs or None
         if self.DOWNSTREAM_ROW not in ("implicit", "lagged"):
             raise ValueError(f"DOWNSTREAM_ROW = {self.DOWNSTREAM_ROW!r}: 'implicit' or 'lagged'")
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)

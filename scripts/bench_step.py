@@ -169,7 +169,8 @@ def main():
         # and on a GPU the Thomas lines (a thread a line) beside parallel cyclic reduction
         forms = ([("point kernels", dict(lane_march=False)), ("lane march", dict(lane_march=True))]
                  if not wp.get_device(dev).is_cuda else
-                 [("thomas lines", dict(pcr_axes="", partition_axes="")),
+                 [("thomas lines", dict(pcr_axes="", partition_axes="",
+                                        residual_max_registers=0)),
                   ("auto partition", dict()),   # the default: partitioned where lines are few
                   ("pcr x", dict(pcr_axes="x", partition_axes="")),
                   ("pcr xyz", dict(pcr_axes="xyz", partition_axes="")),
@@ -203,7 +204,8 @@ def main():
                   # the fused residual pass with its registers capped (occupancy)
                   ("residual regs 64", dict(residual_max_registers=64)),
                   ("residual regs 80", dict(residual_max_registers=80)),
-                  ("residual regs 96", dict(residual_max_registers=96))])
+                  ("residual regs 96", dict(residual_max_registers=96)),
+                  ("residual uncapped", dict(residual_max_registers=0))])
         if args.forms:
             wanted = [f.strip() for f in args.forms.split(",")]
             unknown = set(wanted) - {f for f, _ in forms}

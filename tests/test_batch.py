@@ -21,7 +21,18 @@ def _members():
     return [(sym, 150.0), (sym, 190.0), (anti, 170.0), (faster, 170.0)]
 
 
-def test_batch_members_equal_their_runs_alone(device):
+@pytest.mark.parametrize("member_lines", ["as alone", "shipped"])
+def test_batch_members_equal_their_runs_alone(device, member_lines, monkeypatch):
+    """``as alone``: the members solve their lines as a lone solver does (on a GPU
+    partitioned sweeps where few lines), the same arithmetic: every history and the
+    identified damping to round-off. ``shipped``: the members solve Thomas lines
+    (flutter.BATCH_PARTITION_AXES) while a lone GPU solver partitions them: the same
+    linear systems by two exact methods, so the histories agree to round-off; the
+    damping ratio, a fit of 24 steps that amplifies round-off (1.7e-8 relative between
+    the two methods on an H100), is compared where the arithmetic is the same."""
+    import aerowarp.flutter as F
+    if member_lines == "as alone":
+        monkeypatch.setattr(F, "BATCH_PARTITION_AXES", None)
     members = _members()
     cases = [c for c, _ in members]
     values = [v for _, v in members]
@@ -52,5 +63,6 @@ def test_batch_members_equal_their_runs_alone(device):
                 np.testing.assert_allclose(y, x, rtol=1e-10, atol=1e-12 * np.abs(x).max(),
                                            err_msg=key)
         assert (a["damping_ratio"] is None) == (b["damping_ratio"] is None)
-        if a["damping_ratio"] is not None:
+        same_arithmetic = device == "cpu" or member_lines == "as alone"
+        if a["damping_ratio"] is not None and same_arithmetic:
             assert b["damping_ratio"] == pytest.approx(a["damping_ratio"], rel=1e-9, abs=1e-12)

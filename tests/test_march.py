@@ -90,7 +90,8 @@ def test_lane_march_equals_point_kernels(name, unsteady):
         assert 0.02 < (u > s.coefficients.sonic_u).mean() < 0.98
 
 
-@pytest.mark.parametrize("max_registers", [None, 64], ids=["uncapped", "64 registers"])
+@pytest.mark.parametrize("max_registers", [None, 64, 80],
+                         ids=["uncapped", "64 registers", "80 registers"])
 def test_fused_point_kernel_equals_the_two(device, max_registers):
     """residual_x_diagonals_kernel (the GPU's one launch) against residual_kernel and
     x_diagonals_kernel, bit for bit, with the time terms on; also compiled with its
