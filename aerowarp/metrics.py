@@ -81,6 +81,22 @@ def grid_metrics(grid) -> GridMetrics:
                        face_average(xi_y, 1), mask, i_te)
 
 
+def central_reciprocals(coords, mirror: bool = False) -> np.ndarray:
+    """1 / (c_{i+1} - c_{i-1}) at every point, one-sided at the ends (the span of the
+    kernels' central differences, phi_xi_at and phi_eta_at); ``mirror``: at a symmetry
+    plane the mirror of point 0 lies at -c_0, so 1 / (c_1 + c_0) there; 1 for a single
+    point (a 2-D case, where the difference is not taken)."""
+    c = np.asarray(coords, dtype=float)
+    n = len(c)
+    if n == 1:
+        return np.ones(1)
+    i = np.arange(n)
+    span = c[np.minimum(i + 1, n - 1)] - c[np.maximum(i - 1, 0)]
+    if mirror:
+        span[0] = c[1] + c[0]
+    return 1.0 / span
+
+
 def device_grid(grid, metrics: GridMetrics, body, far_field: str, device):
     """The kernels' :class:`TSPGrid` on ``device``; ``body`` a
     :class:`aerowarp.body.BodyCondition` or None."""
@@ -98,6 +114,11 @@ def device_grid(grid, metrics: GridMetrics, body, far_field: str, device):
     g.y, g.inv_hy, g.inv_wy = arr(grid.y), arr(m.inv_hy), arr(m.inv_wy)
     g.z, g.inv_hz, g.inv_wz = arr(grid.z), arr(m.inv_hz), arr(m.inv_wz)
     g.chord, g.chord_face = arr(grid.chord), arr(m.chord_face)
+    g.inv_chord = arr(1.0 / np.asarray(grid.chord, dtype=float))
+    cf = np.asarray(m.chord_face, dtype=float)
+    g.inv_chord_face = arr(np.divide(1.0, cf, out=np.zeros_like(cf), where=cf != 0.0))
+    g.inv_xi_span, g.inv_eta_span = arr(central_reciprocals(grid.xi)), arr(
+        central_reciprocals(grid.y, mirror=grid.span == "half"))
     g.xi_y, g.xi_y_face = arr(m.xi_y), arr(m.xi_y_face)
     g.mask = arr(m.mask, wp.int32)
     g.k_upper = grid.k_upper

@@ -245,3 +245,16 @@ def test_tip_blend_keeps_the_chord_of_a_strongly_tapered_panel_positive():
                       root_x_le=0.0, root_y=0.0)
     assert mild.blend == TIP_BLEND
     assert mild.s(np.array([-5.0]))[0] == pytest.approx(1.36 + TIP_BLEND / 2)
+
+
+@pytest.mark.parametrize("mirror", [False, True], ids=["full span", "symmetry plane"])
+def test_central_difference_reciprocals(mirror):
+    """metrics.central_reciprocals (the kernels multiply by these instead of dividing):
+    1 / (c_{i+1} - c_{i-1}) inside, one-sided at the ends, 1 / (c_1 + c_0) at a symmetry
+    plane (the mirror of point 0 at -c_0), 1 for a single point."""
+    from aerowarp.metrics import central_reciprocals
+    c = np.cumsum(np.random.default_rng(3).uniform(0.1, 1.0, 9))
+    got = central_reciprocals(c, mirror=mirror)
+    span = np.r_[c[1] + c[0] if mirror else c[1] - c[0], c[2:] - c[:-2], c[-1] - c[-2]]
+    np.testing.assert_allclose(got * span, 1.0, rtol=1e-15)
+    assert central_reciprocals([0.3]).tolist() == [1.0]

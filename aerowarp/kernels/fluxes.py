@@ -57,10 +57,10 @@ def phi_eta_at(phi: wp.array3d(dtype=f64), g: TSPGrid, i: int, j: int, k: int):
         return f64(0.0)
     if j == 0 and g.symmetry_plane == 1:
         # mirror image phi(-y_0) = phi(y_0) beyond the symmetry plane
-        return (phi[i, 1, k] - phi[i, 0, k]) / (g.y[1] + g.y[0])
+        return (phi[i, 1, k] - phi[i, 0, k]) * g.inv_eta_span[0]
     jm = wp.max(j - 1, 0)
     jp = wp.min(j + 1, ny - 1)
-    return (phi[i, jp, k] - phi[i, jm, k]) / (g.y[jp] - g.y[jm])
+    return (phi[i, jp, k] - phi[i, jm, k]) * g.inv_eta_span[j]
 
 
 @wp.func
@@ -69,13 +69,13 @@ def phi_xi_at(phi: wp.array3d(dtype=f64), g: TSPGrid, i: int, j: int, k: int):
     nx = phi.shape[0]
     im = wp.max(i - 1, 0)
     ip = wp.min(i + 1, nx - 1)
-    return (phi[ip, j, k] - phi[im, j, k]) / (g.xi[ip] - g.xi[im])
+    return (phi[ip, j, k] - phi[im, j, k]) * g.inv_xi_span[i]
 
 
 @wp.func
 def x_face_u(phi: wp.array3d(dtype=f64), g: TSPGrid, i: int, j: int, k: int):
     """phi_x on the x-face between i and i+1."""
-    return (phi[i + 1, j, k] - phi[i, j, k]) * g.inv_hx[i + 1] / g.chord[j]
+    return (phi[i + 1, j, k] - phi[i, j, k]) * g.inv_hx[i + 1] * g.inv_chord[j]
 
 
 @wp.func
@@ -84,7 +84,7 @@ def x_face_central_flux(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
     """f_e(u) + G v^2 + c xi_y g on the x-face between i and i+1."""
     dxi = (phi[i + 1, j, k] - phi[i, j, k]) * g.inv_hx[i + 1]
     c = g.chord[j]
-    u = dxi / c
+    u = dxi * g.inv_chord[j]
     xiy = f64(0.5) * (g.xi_y[i, j] + g.xi_y[i + 1, j])
     v = f64(0.5) * (phi_eta_at(phi, g, i, j, k) + phi_eta_at(phi, g, i + 1, j, k)) + xiy * dxi
     gy = v + co.H * u * v
@@ -110,5 +110,5 @@ def y_face_flux(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef, i: int, jf:
     pxi = f64(0.5) * (phi_xi_at(phi, g, i, jf - 1, k) + phi_xi_at(phi, g, i, jf, k))
     c = g.chord_face[jf]
     v = dphi + g.xi_y_face[i, jf] * pxi
-    u = pxi / c
+    u = pxi * g.inv_chord_face[jf]
     return c * (v + co.H * u * v)

@@ -111,11 +111,8 @@ def make_residual_march(width: int):
         ja = wp.max(j - 1, 0)
         jb = wp.min(j + 1, ny - 1)
         eta_on = ny > 1
-        eta_den = f64(1.0)
-        if eta_on:
-            eta_den = g.y[jb] - g.y[ja]
-            if j == 0 and g.symmetry_plane == 1:
-                eta_den = g.y[1] + g.y[0]
+        inv_eta = g.inv_eta_span[j]   # (1 / (y_1 + y_0) at a symmetry plane)
+        ic = g.inv_chord[j]
         below = j > 0
         above = j + 1 < ny
         # lanes that take the point functions: the cut's planes and the outer planes
@@ -144,10 +141,10 @@ def make_residual_march(width: int):
         eta_m = zero
         eta_0 = zero
         if eta_on:
-            eta_m = (pb_m - pa_m) / eta_den
-            eta_0 = (pb_0 - pa_0) / eta_den
+            eta_m = (pb_m - pa_m) * inv_eta
+            eta_0 = (pb_0 - pa_0) * inv_eta
         dxi = (p_0 - p_m) * g.inv_hx[1]
-        u_m = dxi / ch
+        u_m = dxi * ic
         xiy = f64(0.5) * (g.xi_y[0, j] + g.xi_y[1, j])
         v = f64(0.5) * (eta_m + eta_0) + xiy * dxi
         gy = v + wp.cw_mul(co.H * u_m, v)
@@ -161,34 +158,34 @@ def make_residual_march(width: int):
             # face i+1/2
             eta_p = zero
             if eta_on:
-                eta_p = (pb_p - pa_p) / eta_den
+                eta_p = (pb_p - pa_p) * inv_eta
             dxi = (p_p - p_0) * g.inv_hx[i + 1]
-            u_p = dxi / ch
+            u_p = dxi * ic
             xiy = f64(0.5) * (g.xi_y[i, j] + g.xi_y[i + 1, j])
             v = f64(0.5) * (eta_0 + eta_p) + xiy * dxi
             gy = v + wp.cw_mul(co.H * u_p, v)
             cf_p = flux_elliptic_v(co, u_p) + wp.cw_mul(co.G * v, v) + ch * xiy * gy
             dx = (cf_p - cf_m + uf_m - uf_mm) * g.inv_wx[i]
             # y-faces j-1/2 and j+1/2
-            xden = g.xi[i + 1] - g.xi[i - 1]
-            pxi_0 = (p_p - p_m) / xden
+            ixs = g.inv_xi_span[i]
+            pxi_0 = (p_p - p_m) * ixs
             fy_lo = zero
             fy_hi = zero
             if below:
-                pxi_a = (pa_p - pa_m) / xden
+                pxi_a = (pa_p - pa_m) * ixs
                 dphi = (p_0 - pa_0) * g.inv_hy[j]
                 pxi = f64(0.5) * (pxi_a + pxi_0)
                 cfc = g.chord_face[j]
                 vy = dphi + g.xi_y_face[i, j] * pxi
-                uy = pxi / cfc
+                uy = pxi * g.inv_chord_face[j]
                 fy_lo = cfc * (vy + wp.cw_mul(co.H * uy, vy))
             if above:
-                pxi_b = (pb_p - pb_m) / xden
+                pxi_b = (pb_p - pb_m) * ixs
                 dphi = (pb_0 - p_0) * g.inv_hy[j + 1]
                 pxi = f64(0.5) * (pxi_0 + pxi_b)
                 cfc = g.chord_face[j + 1]
                 vy = dphi + g.xi_y_face[i, j + 1] * pxi
-                uy = pxi / cfc
+                uy = pxi * g.inv_chord_face[j + 1]
                 fy_hi = cfc * (vy + wp.cw_mul(co.H * uy, vy))
             dy = (fy_hi - fy_lo) * iwy
             # z-faces k-1/2 and k+1/2 (zero-flux outer faces; the cut below)
@@ -207,7 +204,7 @@ def make_residual_march(width: int):
                        + ts[TS_B2] * phi_n1[i, j, r] + ts[TS_B3] * phi_n2[i, j, r])
                 tp = (a0 * p_p + a1 * phi_n[i + 1, j, r] + a2 * phi_n1[i + 1, j, r])
                 tm = (a0 * p_m + a1 * phi_n[i - 1, j, r] + a2 * phi_n1[i - 1, j, r])
-                pxt = (tp - tm) / (g.xi[i + 1] - g.xi[i - 1])
+                pxt = (tp - tm) * ixs
                 rr = ch * co.mach2 * ptt + f64(2.0) * co.mach2 * pxt + rr
             if outer:
                 for q in range(W):
@@ -239,19 +236,19 @@ def make_residual_march(width: int):
                 xym = f64(0.5) * (g.xi_y[i - 1, j] + g.xi_y[i, j])
                 fp = dflux_v(co, u_p)
                 fm = dflux_v(co, u_m)
-                kp = (wp.max(fp, zero) / ch + vec(ch * xyp * xyp)) * g.inv_hx[i + 1]
-                km = (wp.max(fm, zero) / ch + vec(ch * xym * xym)) * g.inv_hx[i]
+                kp = (wp.max(fp, zero) * ic + vec(ch * xyp * xyp)) * g.inv_hx[i + 1]
+                km = (wp.max(fm, zero) * ic + vec(ch * xym * xym)) * g.inv_hx[i]
                 mu = zero
                 if co.linear_sign < f64(0.0):
-                    mu = wp.min(fm, zero) / ch * g.inv_hx[i]
+                    mu = wp.min(fm, zero) * ic * g.inv_hx[i]
                 elif co.linear_sign == f64(0.0):
                     sup = vec()
                     for q in range(W):
                         sup[q] = wp.where(u_m[q] > co.u_star, f64(1.0), f64(0.0))
-                    mu = sel(sup, wp.min(fm, zero) / ch * g.inv_hx[i])
+                    mu = sel(sup, wp.min(fm, zero) * ic * g.inv_hx[i])
                 if co.linear_sign > f64(0.0):
-                    kp = vec((co.E / ch + ch * xyp * xyp) * g.inv_hx[i + 1])
-                    km = vec((co.E / ch + ch * xym * xym) * g.inv_hx[i])
+                    kp = vec((co.E * ic + ch * xyp * xyp) * g.inv_hx[i + 1])
+                    km = vec((co.E * ic + ch * xym * xym) * g.inv_hx[i])
                 elif co.linear_sign < f64(0.0):
                     kp = vec(ch * xyp * xyp * g.inv_hx[i + 1])
                     km = vec(ch * xym * xym * g.inv_hx[i])

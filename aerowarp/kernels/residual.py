@@ -55,7 +55,7 @@ def residual_at(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
         # central d/dxi of phi_t
         tp = (a0 * phi[i + 1, j, k] + a1 * phi_n[i + 1, j, k] + a2 * phi_n1[i + 1, j, k])
         tm = (a0 * phi[i - 1, j, k] + a1 * phi_n[i - 1, j, k] + a2 * phi_n1[i - 1, j, k])
-        pxt = (tp - tm) / (g.xi[i + 1] - g.xi[i - 1])
+        pxt = (tp - tm) * g.inv_xi_span[i]
         r = c * co.mach2 * ptt + f64(2.0) * co.mach2 * pxt + r
     if k == 0 or k == phi.shape[2] - 1:  # the upper and lower boundary faces
         r = r - c * outer_flux_term(phi, phi_n, phi_n1, g, co, ts, i, j, k) * g.inv_wz[k]

@@ -66,6 +66,13 @@ class TSPGrid:
     inv_wz: wp.array(dtype=f64)      # (nz,)
     chord: wp.array(dtype=f64)       # (ny,) c(y) at stations
     chord_face: wp.array(dtype=f64)  # (ny+1,) c at y-faces (j-1/2)
+    # reciprocals formed once on the host (the kernels multiply: a float64 division is a
+    # sequence of some 20 instructions on a GPU, and no SIMD lane on a CPU divides fast)
+    inv_chord: wp.array(dtype=f64)       # (ny,) 1 / c
+    inv_chord_face: wp.array(dtype=f64)  # (ny+1,) 1 / c at y-faces (0 where c is)
+    inv_xi_span: wp.array(dtype=f64)     # (nx,) 1 / (xi_{i+1} - xi_{i-1}), one-sided at the ends
+    inv_eta_span: wp.array(dtype=f64)    # (ny,) 1 / (y_{j+1} - y_{j-1}), one-sided at the ends,
+                                         #   1 / (y_1 + y_0) at a symmetry plane, 1 in 2-D
     xi_y: wp.array2d(dtype=f64)      # (nx, ny) at points
     xi_y_face: wp.array2d(dtype=f64) # (nx, ny+1) at y-faces (i, j-1/2)
     mask: wp.array2d(dtype=wp.int32) # (nx, ny) 0 off, 1 wing, 2 wake (on the cut)

@@ -37,23 +37,24 @@ def x_diagonal_row(phi: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
     if i == 0 or inside:  # identity rows: phi = 0 upstream, the interior of the body
         return wp.vec3d(f64(0.0), f64(1.0), f64(0.0))
     ch = g.chord[j]
+    ic = g.inv_chord[j]
     th = theta[j]
     iw = g.inv_wx[i]
     # face i+1/2
     up = x_face_u(phi, g, i, j, k)
     xyp = f64(0.5) * (g.xi_y[i, j] + g.xi_y[i + 1, j])
-    kp = (wp.max(dflux(co, up), f64(0.0)) / ch + ch * xyp * xyp) * g.inv_hx[i + 1]
+    kp = (wp.max(dflux(co, up), f64(0.0)) * ic + ch * xyp * xyp) * g.inv_hx[i + 1]
     # face i-1/2
     um = x_face_u(phi, g, i - 1, j, k)
     xym = f64(0.5) * (g.xi_y[i - 1, j] + g.xi_y[i, j])
     fm = dflux(co, um)
-    km = (wp.max(fm, f64(0.0)) / ch + ch * xym * xym) * g.inv_hx[i]
+    km = (wp.max(fm, f64(0.0)) * ic + ch * xym * xym) * g.inv_hx[i]
     mu = f64(0.0)
     if co.linear_sign < f64(0.0) or (co.linear_sign == f64(0.0) and um > co.u_star):
-        mu = wp.min(fm, f64(0.0)) / ch * g.inv_hx[i]
+        mu = wp.min(fm, f64(0.0)) * ic * g.inv_hx[i]
     if co.linear_sign > f64(0.0):
-        kp = (co.E / ch + ch * xyp * xyp) * g.inv_hx[i + 1]
-        km = (co.E / ch + ch * xym * xym) * g.inv_hx[i]
+        kp = (co.E * ic + ch * xyp * xyp) * g.inv_hx[i + 1]
+        km = (co.E * ic + ch * xym * xym) * g.inv_hx[i]
     elif co.linear_sign < f64(0.0):
         kp = ch * xyp * xyp * g.inv_hx[i + 1]
         km = ch * xym * xym * g.inv_hx[i]
