@@ -189,7 +189,7 @@ def test_far_field_too_coarse_for_the_highest_mode_warns(tmp_path):
     """Isogai's case A at M 0.5, speed index 0.8: the high coupled mode (classical
     in-vacuo eigenproblem, written here) sends pressure waves of 2 pi / (M omega c/U)
     chords; cells wider than an eighth of that draw the warning with the cap to set."""
-    mu, a, xa, r2 = 60.0, -2.0, 1.8, 3.48
+    mu, xa, r2 = 60.0, 1.8, 3.48
     w2 = np.linalg.eigvals(np.linalg.solve([[1.0, xa], [xa, r2]], np.diag([1.0, r2])))
     w_hi = np.sqrt(w2.real.max()) * 2.0 / (0.8 * np.sqrt(mu))  # omega c / U
     cap = float(2.0 * np.pi / (0.5 * w_hi) / 8)
