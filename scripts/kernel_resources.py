@@ -30,8 +30,10 @@ ENTRY = re.compile(r"Compiling entry function '(?:wp_)?(\w+?)_[0-9a-f]{8}_cuda_k
 
 
 def kernels(chunks):
-    """(label, kernel) of the solver's GPU iteration: the point kernels, each chunked
-    line solve with its coefficient source (L_xi from phi among them), the lane march."""
+    """(label, kernel) of the solver's GPU iteration: the point kernels (the fused
+    residual pass also with its registers capped), each chunked line solve with its
+    coefficient source (L_xi from phi among them), the partition method's kernels (8
+    segments), the lane march."""
     from aerowarp.kernels import cut as KC
     from aerowarp.kernels import farfield as KF
     from aerowarp.kernels import march as KM
@@ -42,6 +44,8 @@ def kernels(chunks):
     f64 = wp.float64
     out = [("theta", KT.theta_kernel), ("residual", KR.residual_kernel),
            ("residual + x-diagonals", KR.residual_x_diagonals_kernel),
+           ("residual + x-diag., cap 80", KR.residual_x_diagonals_capped(80)),
+           ("residual + x-diag., cap 64", KR.residual_x_diagonals_capped(64)),
            ("update + downstream", KT.update_downstream_kernel),
            ("downstream", KF.downstream_kernel), ("wake", KC.wake_kernel),
            ("lane march, 1 lane", KM.make_residual_march(1))]
@@ -52,6 +56,10 @@ def kernels(chunks):
             out.append((f"{name} lines, plain", T.make_line_solver(f64, 1, "inner", False, src)))
         for p in chunks:
             out.append((f"{name} lines, chunk {p}", T.make_chunked_line_solver(f64, p, "inner", src)))
+        if src is not KS.x_sweep_source:   # the partition method's three kernels
+            for part, k in zip(("segment", "reduced", "combine"),
+                               T.make_partition_kernels(f64, 8, src)):
+                out.append((f"{name} partition, {part}", k))
     return out
 
 
