@@ -587,22 +587,25 @@ def make_partition_kernels(dtype, segments: int, source=stored_source):
         o, r = wp.tid()
         n = d.shape[1]
         count = (n + rows - 1) // rows - 1    # interfaces
+        A = red()
+        B = red()
         C = red()
         D = red()
-        c_prev = zero
-        y_prev = zero
-        # the rows formed and eliminated in one unrolled loop: no store to memory in it, so
-        # every row's loads can be issued ahead of the chain; only c' and d' kept
-        for s in range(wp.static(S - 1)):
+        for s in range(wp.static(S - 1)):     # every row's loads first, all in flight
             if s < count:
                 t = (s + 1) * rows - 1
                 a, b, c = abc(src, o, t, r)
-                a_s = a * alpha[o, t - 1, r]
-                b_s = b + a * cp[o, t - 1, r] + c * alpha[o, t + 1, r]
-                d_s = d[o, t, r] - a * x[o, t - 1, r] - c * x[o, t + 1, r]
-                rcp = one / (b_s - a_s * c_prev)
-                c_prev = c * cp[o, t + 1, r] * rcp
-                y_prev = (d_s - a_s * y_prev) * rcp
+                A[s] = a * alpha[o, t - 1, r]
+                B[s] = b + a * cp[o, t - 1, r] + c * alpha[o, t + 1, r]
+                C[s] = c * cp[o, t + 1, r]
+                D[s] = d[o, t, r] - a * x[o, t - 1, r] - c * x[o, t + 1, r]
+        c_prev = zero
+        y_prev = zero
+        for s in range(wp.static(S - 1)):
+            if s < count:
+                rcp = one / (B[s] - A[s] * c_prev)
+                c_prev = C[s] * rcp
+                y_prev = (D[s] - A[s] * y_prev) * rcp
                 C[s] = c_prev
                 D[s] = y_prev
         for q in range(wp.static(S - 1)):
