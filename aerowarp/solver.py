@@ -231,8 +231,9 @@ class FlowSolver:
     sweeps ('x', 'y', 'z') solved by parallel cyclic reduction (default :attr:`PCR_AXES`).
     ``partition_axes``: the sweeps solved by the partition method, a thread a segment of
     ``partition_rows`` rows (defaults :attr:`PARTITION_AXES`, :attr:`PARTITION_ROWS`;
-    :class:`.kernels.tridiag.PartitionSolve`; on CUDA the sweeps of few lines). ``line_form_ahead``: chunked GPU lines form
-    the y/z rows with each chunk's loads (default :attr:`LINE_FORM_AHEAD`).
+    :class:`.kernels.tridiag.PartitionSolve`; on CUDA the sweeps of few lines).
+    ``line_form_ahead``: chunked GPU lines form the y/z rows with each chunk's loads
+    (default :attr:`LINE_FORM_AHEAD`).
     ``residual_max_registers``: a register cap for the fused residual pass on CUDA
     (default :attr:`RESIDUAL_MAX_REGISTERS`; 0: none).
     ``line_precision``: 'float64'
@@ -279,9 +280,10 @@ class FlowSolver:
     # chunked GPU lines (LinePlan kind "chunked"): the y/z rows, formed from metrics on the
     # fly, formed with each chunk's loads (True) or row by row in the recurrence (False)
     LINE_FORM_AHEAD = False
-    # the fused residual pass's registers a thread on CUDA (None or 0: as the compiler chooses,
-    # 126 on an H100, 25 % occupancy). 80 (0.6.0): 1.07x and 1.08x an iteration on 4.3M and
-    # 16.8M points, 1.06x for a batch of 32, the paper grid unchanged; 64: 1.10x on the large
+    # the fused residual pass's registers a thread on CUDA (None or 0: as the compiler
+    # chooses: 126 on an H100, 25 % occupancy, before the reciprocals of 0.6.0; 106 since).
+    # 80, timed before the reciprocals: 1.07x and 1.08x an iteration on 4.3M and 16.8M
+    # points, 1.06x for a batch of 32, the paper grid unchanged; 64: 1.10x on the large
     # grids but 0.95x on the paper grid (docs/benchmarks/step_h100_0.6.0.txt)
     RESIDUAL_MAX_REGISTERS = 80
     # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
