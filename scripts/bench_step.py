@@ -11,8 +11,10 @@ transonic switch is live.
     python scripts/bench_step.py --batch 1,8,32 [--devices ...]
 
 On the CPU the lane march (aerowarp/kernels/march.py) is timed beside the point kernels;
-on a GPU the Thomas line solves (L_xi stored by the residual pass, rows read ahead in
-chunks of 8: the defaults, "thomas lines") beside L_xi formed from phi in the x-sweep,
+on a GPU "thomas lines" (0.5.2's form: L_xi stored by the residual pass, rows read ahead
+in chunks of 8, the residual uncapped; the baseline) beside "auto partition" (the
+default: partitioned sweeps where fewer than 8192 lines, the residual pass capped at 80
+registers), register caps of 64 to 96, L_xi formed from phi in the x-sweep,
 unchunked lines and chunks of 4 and 16, z-lines in place, the y/z rows formed ahead,
 parallel cyclic reduction, the partition method (a thread a segment of 4, 8 or 16
 rows), float32 lines and the residual march with one or two k-lanes a thread

@@ -55,9 +55,8 @@ def phi_eta_at(phi: wp.array3d(dtype=f64), g: TSPGrid, i: int, j: int, k: int):
     ny = phi.shape[1]
     if ny == 1:
         return f64(0.0)
-    if j == 0 and g.symmetry_plane == 1:
-        # mirror image phi(-y_0) = phi(y_0) beyond the symmetry plane
-        return (phi[i, 1, k] - phi[i, 0, k]) * g.inv_eta_span[0]
+    # at a symmetry plane the mirror image phi(-y_0) = phi(y_0) makes the difference at
+    # j = 0 phi_1 - phi_0 over y_1 + y_0: inv_eta_span carries that span
     jm = wp.max(j - 1, 0)
     jp = wp.min(j + 1, ny - 1)
     return (phi[i, jp, k] - phi[i, jm, k]) * g.inv_eta_span[j]

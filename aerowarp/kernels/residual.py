@@ -115,8 +115,8 @@ def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dt
 def residual_x_diagonals_capped(max_registers: int):
     """:func:`residual_x_diagonals_kernel` compiled with at most ``max_registers`` registers
     a thread on CUDA (``__maxnreg__``; ignored on the CPU): more threads resident on a
-    streaming multiprocessor (126 registers, 25 % occupancy, uncapped on an H100), at the
-    risk of spills."""
+    streaming multiprocessor (uncapped on sm_90: 106 registers, 18 warps an SM), at the
+    cost of spills (112 bytes at 80; scripts/kernel_resources.py)."""
     return wp.kernel(residual_x_diagonals_kernel.func, cuda_max_registers=int(max_registers),
                      module="unique", enable_backward=False)
 
