@@ -235,7 +235,10 @@ class FlowSolver:
     ``line_form_ahead``: chunked GPU lines form the y/z rows with each chunk's loads
     (default :attr:`LINE_FORM_AHEAD`).
     ``residual_max_registers``: a register cap for the fused residual pass on CUDA
-    (default :attr:`RESIDUAL_MAX_REGISTERS`; 0: none).
+    (default :attr:`RESIDUAL_MAX_REGISTERS`; 0: none). ``march_rows``: the interior x-rows
+    a lane march's thread takes (default :attr:`MARCH_ROWS`: the whole line on the CPU,
+    :attr:`GPU_MARCH_ROWS` on CUDA; the same numbers whatever it is);
+    ``march_max_registers`` its register cap on CUDA (default :attr:`MARCH_MAX_REGISTERS`).
     ``line_precision``: 'float64'
     or 'float32' for the line solves (default :attr:`LINE_PRECISION`). ``line_chunk``: the
     rows a GPU line solve reads ahead of its recurrence (default
@@ -289,6 +292,11 @@ class FlowSolver:
     # the residual and L_xi's diagonals by the lane march (kernels/march.py): None = on the
     # CPU (its widest lanes dividing nz), the point kernels on a GPU; an int = those lanes
     LANE_MARCH = None
+    # the interior x-rows a lane march's thread takes: None = the whole line on the CPU
+    # (one thread a line block), GPU_MARCH_ROWS on CUDA (a line a thread is too few threads)
+    MARCH_ROWS = None
+    GPU_MARCH_ROWS = 16
+    MARCH_MAX_REGISTERS = 0   # the lane march's register cap on CUDA (0: none)
     # the line solves' precision (the residual is always float64): 'float32' converges to
     # the same steady flow (the paper's RAE wing-body: CL equal to 8 digits in the same
     # 810 iterations) but costs more on the CPU (the conversions); docs/flow-solver.md
@@ -343,7 +351,8 @@ class FlowSolver:
                  line_chunk: int | None = None, x_diagonals: str | None = None,
                  partition_axes: str | None = None, partition_rows: int | None = None,
                  line_form_ahead: bool | None = None,
-                 residual_max_registers: int | None = None):
+                 residual_max_registers: int | None = None, march_rows: int | None = None,
+                 march_max_registers: int | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -368,6 +377,19 @@ class FlowSolver:
             raise ValueError(f"residual_max_registers = {regs!r}: an int from 16 to 255, or 0 "
                              "(no cap)")
         self.residual_max_registers = regs or None
+        mregs = self.MARCH_MAX_REGISTERS if march_max_registers is None else march_max_registers
+        if (not isinstance(mregs, numbers.Integral) or isinstance(mregs, bool)
+                or not (mregs == 0 or 16 <= mregs <= 255)):
+            raise ValueError(f"march_max_registers = {mregs!r}: an int from 16 to 255, or 0 "
+                             "(no cap)")
+        self.march_max_registers = int(mregs)
+        rows = self.MARCH_ROWS if march_rows is None else march_rows
+        if rows is None:
+            rows = self.GPU_MARCH_ROWS if wp.get_device(dev).is_cuda else 0
+        if not isinstance(rows, numbers.Integral) or isinstance(rows, bool) or rows < 0:
+            raise ValueError(f"march_rows = {rows!r}: the x-rows a lane march's thread takes, "
+                             "an int >= 1, or 0 (the whole line)")
+        self.march_rows = int(rows)
         if self.DOWNSTREAM_ROW not in ("implicit", "lagged"):
             raise ValueError(f"DOWNSTREAM_ROW = {self.DOWNSTREAM_ROW!r}: 'implicit' or 'lagged'")
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
@@ -615,7 +637,9 @@ class FlowSolver:
                 self.rhs, self.a, self.b, self.c, self.rhs_l, self.a_l, self.b_l, self.c_l],
                 device=dev)))
         out += sweeps
-        if self.line_dtype != wp.float32 and not self.lane_width:   # one launch for both
+        # one launch for both (the lane update on the CPU: one thread for W points)
+        lane_update = self.lane_width and not wp.get_device(dev).is_cuda
+        if self.line_dtype != wp.float32 and not lane_update:
             out.append(("update + downstream", lambda: wp.launch(
                 KT.update_downstream_kernel, dim=sh, inputs=[
                     s.phi, self.rhs, s.phi_n, s.phi_n1, g, self.scheme, s.counters],
@@ -650,16 +674,17 @@ class FlowSolver:
         (lane views made once: the arrays stay in place)."""
         W, s, g, nz = self.lane_width, self.state, self.tsp_grid, self.shape[2]
         lanes = KM.lane_views
-        kernel = KM.make_residual_march(W)
+        kernel = KM.make_residual_march(W, self.march_rows, self.march_max_registers)
         inputs = [lanes(s.phi, W), lanes(s.phi, W, -1), lanes(s.phi, W, 1),
                   lanes(s.phi_n, W), lanes(s.phi_n1, W), lanes(s.phi_n2, W),
-                  s.phi, s.phi_n, s.phi_n1, g, self.coef, self.scheme, self.w_up, self.w_lo,
+                  s.phi, s.phi_n, s.phi_n1, s.phi_n2, g, self.coef, self.scheme, self.w_up,
+                  self.w_lo,
                   s.gam, self.theta, self.alpha, self.alpha_sup,
                   KM.lane_views_1d(g.inv_hz, W, nz // W), KM.lane_views_1d(g.inv_hz, W, nz // W, 1),
                   KM.lane_views_1d(g.inv_wz, W, nz // W),
                   lanes(self.rhs, W), lanes(self.res, W),
                   lanes(self.a, W), lanes(self.b, W), lanes(self.c, W)]
-        dim = (self.shape[1], nz // W)
+        dim = (KM.march_segments(self.shape[0], self.march_rows), self.shape[1], nz // W)
         return lambda: wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
 
     def _sweep_struct(self, source, plan):

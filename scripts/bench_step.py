@@ -179,9 +179,16 @@ def main():
                   ("float32 lines", dict(pcr_axes="", partition_axes="",
                                          line_precision="float32")),
                   ("pcr xyz float32", dict(pcr_axes="xyz", line_precision="float32")),
-                  # the residual march with a thread an x-line (every face once) or two
-                  ("lane march 1", dict(lane_march=1, partition_axes="")),
-                  ("lane march 2", dict(lane_march=2, partition_axes="")),
+                  # the residual march with a thread an x-line (every face once) or two,
+                  # or a segment of its rows (the lines as by default)
+                  ("lane march 1", dict(lane_march=1, partition_axes="", march_rows=0)),
+                  ("lane march 2", dict(lane_march=2, partition_axes="", march_rows=0)),
+                  ("march rows 8", dict(lane_march=1, march_rows=8)),
+                  ("march rows 16", dict(lane_march=1, march_rows=16)),
+                  ("march rows 32", dict(lane_march=1, march_rows=32)),
+                  ("march rows 16 lanes 2", dict(lane_march=2, march_rows=16)),
+                  ("march rows 16 cap 128", dict(lane_march=1, march_rows=16,
+                                                 march_max_registers=128)),
                   # the line solves' rows read ahead of the recurrence (default
                   # LinePlan.GPU_CHUNK), none or others; z-lines in place (no transposes)
                   ("x on the fly", dict(x_diagonals="on the fly", partition_axes="")),

@@ -48,7 +48,11 @@ def kernels(chunks):
            ("residual + x-diag., cap 64", KR.residual_x_diagonals_capped(64)),
            ("update + downstream", KT.update_downstream_kernel),
            ("downstream", KF.downstream_kernel), ("wake", KC.wake_kernel),
-           ("lane march, 1 lane", KM.make_residual_march(1))]
+           ("lane march, 1 lane", KM.make_residual_march(1)),
+           ("lane march, 1 lane, 16 rows", KM.make_residual_march(1, 16)),
+           ("lane march, 1 lane, 16 r., cap 128", KM.make_residual_march(1, 16, 128)),
+           ("lane march, 1 lane, 16 r., cap 96", KM.make_residual_march(1, 16, 96)),
+           ("lane march, 2 lanes, 16 rows", KM.make_residual_march(2, 16))]
     sources = [("x stored", T.stored_source), ("y", KS.y_sweep_source),
                ("z transposed", KS.z_sweep_source_transposed), ("x from phi", KS.x_sweep_source)]
     for name, src in sources:

@@ -140,9 +140,54 @@ def test_lane_march_of_given_lanes_equals_point_kernels(device, width):
             np.testing.assert_allclose(g, r, rtol=0, atol=1e-13 * np.abs(r).max(), err_msg=label)
 
 
+@pytest.mark.parametrize("width,rows", [(1, 1), (1, 7), (1, 16), (2, 5), (10, 3)])
+@pytest.mark.parametrize("name", ["wing-body", "full span, swept, tapered",
+                                  "supersonic free stream", "2-D section"])
+def test_lane_march_in_segments_equals_point_kernels(device, name, width, rows):
+    """``march_rows`` (a thread marches a segment of x-rows, a GPU's many threads; the
+    faces carried into a segment evaluated at its start) against the point kernels,
+    time terms on: bit for bit on the CPU, to round-off on a GPU. Segments of 1 row, of a
+    length that leaves a short last segment, and longer than some lines."""
+    text, coefficients, _ = CONFIGS[name]
+    if coefficients:
+        text = text.replace('coefficients = "ames"', f'coefficients = "{coefficients}"')
+    case = parse_case(text) if isinstance(text, str) else text
+    grid = build_grid(case)
+    if grid.shape[2] % width:
+        width = 1
+    s = FlowSolver(case, grid, device=device, graphs=False, lane_march=width, march_rows=rows)
+    assert (s.lane_width, s.march_rows) == (width, rows)
+    ref = _point_reference(s, 3, True)
+    residual_launch(s, "solver")()
+    for label, r, g in zip(("rhs", "res", "a", "b", "c"), ref, _outputs(s)):
+        if device == "cpu":
+            np.testing.assert_array_equal(g, r, err_msg=f"{name}: {label}")
+        else:
+            np.testing.assert_allclose(g, r, rtol=0, atol=1e-13 * np.abs(r).max(),
+                                       err_msg=f"{name}: {label}")
+
+
+def test_capped_lane_march_equals_the_uncapped(device):
+    """The one-lane march compiled with its registers capped (CUDA's __maxnreg__; spills
+    move data, not arithmetic) gives the uncapped march's numbers bit for bit."""
+    case = parse_case(BODY_CASE)
+    grid = build_grid(case)
+    outs = []
+    for cap in (0, 128):
+        s = FlowSolver(case, grid, device=device, graphs=False, lane_march=1, march_rows=16,
+                       march_max_registers=cap)
+        _point_reference(s, 21, True)
+        residual_launch(s, "solver")()
+        outs.append(_outputs(s))
+    for label, r, g in zip(("rhs", "res", "a", "b", "c"), *outs):
+        assert np.isfinite(r).all()
+        np.testing.assert_array_equal(g, r, err_msg=label)
+
+
+@pytest.mark.parametrize("rows", [0, 7], ids=["whole lines", "segments of 7 rows"])
 @pytest.mark.parametrize("precision", ["float64", "float32"])
-def test_an_iteration_with_one_lane_a_thread_equals_the_point_kernels(device, precision):
-    """Five whole iterations (the march, its lane update, the sweeps) with lane_march=1
+def test_an_iteration_with_one_lane_a_thread_equals_the_point_kernels(device, precision, rows):
+    """Five whole iterations (the march, its update, the sweeps) with lane_march=1
     against the point kernels' on the same device, from the same random state: bit for
     bit on the CPU, to round-off on a GPU."""
     case = parse_case(BODY_CASE)
@@ -150,7 +195,7 @@ def test_an_iteration_with_one_lane_a_thread_equals_the_point_kernels(device, pr
     phis = []
     for lanes in (False, 1):
         s = FlowSolver(case, grid, device=device, graphs=False, lane_march=lanes,
-                       line_precision=precision)
+                       line_precision=precision, march_rows=rows)
         _fill(s, np.random.default_rng(9), True)
         s.phi.assign(0.01 * s.phi.numpy())     # small: five iterations stay finite
         for _ in range(5):
@@ -225,6 +270,9 @@ def test_x_diagonals_on_the_fly_needs_the_point_residual_and_thomas_lines():
     (dict(partition_axes="x", pcr_axes="xy"), "in both pcr_axes"),
     (dict(partition_rows=1), "partition_rows = 1"),
     (dict(residual_max_registers=8), "residual_max_registers = 8"),
+    (dict(march_rows=-1), "march_rows = -1"),
+    (dict(march_rows=2.5), "march_rows = 2.5"),
+    (dict(march_max_registers=300), "march_max_registers = 300"),
     (dict(partition_axes="x", x_diagonals="on the fly", lane_march=False), "on the fly")])
 def test_line_and_register_options_are_checked(kw, message):
     """Each bad option gets one message naming it; the default rule partitions no sweep

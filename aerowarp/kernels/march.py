@@ -22,6 +22,7 @@ import warp as wp
 
 from .cut import z_flux_above, z_flux_below
 from .farfield import downstream_coupling, outer_flux_term
+from .residual import residual_at
 from .structs import TS_A0, TS_A1, TS_A2, TS_B0, TS_B1, TS_B2, TS_B3, TSPCoef, TSPGrid, f64
 from .sweeps import x_diagonal_row
 
@@ -34,14 +35,26 @@ def lane_width(nz: int) -> int:
     return next((w for w in WIDTHS if nz % w == 0 and nz >= w), 0)
 
 
-@functools.cache
-def make_residual_march(width: int):
-    """The fused residual + x-diagonals kernel of ``width`` k-lanes.
+def march_segments(nx: int, rows: int) -> int:
+    """Segments of the interior x-rows 1 .. nx-2 a march of ``rows`` rows a thread takes
+    (``rows`` 0: one, the whole line)."""
+    return 1 if rows <= 0 else -(-(nx - 2) // rows)
 
-    Launch dim (ny, nz // width): consecutive threads take neighbouring lane blocks of
-    one station, whose reads share pages (j fastest instead: 4.3M points 32 -> 41 ns a
-    point, the paper grid 14.1 -> 15.2). Vector arguments are views (:func:`lane_views`)."""
+
+@functools.cache
+def make_residual_march(width: int, rows: int = 0, max_registers: int = 0):
+    """The fused residual + x-diagonals kernel of ``width`` k-lanes, a thread marching
+    ``rows`` interior x-rows (0: the whole line).
+
+    Launch dim (march_segments(nx, rows), ny, nz // width): consecutive threads take
+    neighbouring lane blocks of one station, whose reads share pages (j fastest instead:
+    4.3M points 32 -> 41 ns a point, the paper grid 14.1 -> 15.2), and on a GPU make one
+    coalesced read. A segment starts by evaluating the faces it carries in (i0 - 1/2 and
+    the upwind flux of i0 - 3/2) with the same expressions, so any ``rows`` gives the same
+    numbers. Vector arguments are views (:func:`lane_views`). ``max_registers``: a cap of
+    registers a thread on CUDA (0: none; spills move data, not arithmetic)."""
     W = int(width)
+    ROWS = int(rows)
     vec = wp.types.vector(length=W, dtype=f64)
 
     @wp.func
@@ -77,7 +90,8 @@ def make_residual_march(width: int):
                        phi_kp: wp.array3d(dtype=vec), phi_n: wp.array3d(dtype=vec),
                        phi_n1: wp.array3d(dtype=vec), phi_n2: wp.array3d(dtype=vec),
                        phis: wp.array3d(dtype=f64), phins: wp.array3d(dtype=f64),
-                       phin1s: wp.array3d(dtype=f64), g: TSPGrid, co: TSPCoef,
+                       phin1s: wp.array3d(dtype=f64), phin2s: wp.array3d(dtype=f64),
+                       g: TSPGrid, co: TSPCoef,
                        ts: wp.array(dtype=f64), w_up: wp.array2d(dtype=f64),
                        w_lo: wp.array2d(dtype=f64), gam: wp.array2d(dtype=f64),
                        theta: wp.array(dtype=f64), alpha: wp.array(dtype=f64),
@@ -86,10 +100,15 @@ def make_residual_march(width: int):
                        rhs: wp.array3d(dtype=vec), res: wp.array3d(dtype=vec),
                        a: wp.array3d(dtype=vec), b: wp.array3d(dtype=vec),
                        c: wp.array3d(dtype=vec)):
-        j, r = wp.tid()
+        seg, j, r = wp.tid()
         nx = phis.shape[0]
         ny = phis.shape[1]
         nz = phis.shape[2]
+        i0 = 1
+        i1 = nx - 1
+        if ROWS > 0:
+            i0 = 1 + seg * ROWS
+            i1 = wp.min(i0 + ROWS, nx - 1)
         k0 = r * W
         ch = g.chord[j]
         th = theta[j]
@@ -98,14 +117,15 @@ def make_residual_march(width: int):
         one = vec(f64(1.0))
         # the boundary rows i = 0, nx-1: R = 0; L_xi's rows the identity upstream and the
         # downstream condition's increment form (sweeps.x_diagonal_row)
-        for ie in range(2):
-            i = ie * (nx - 1)
-            rhs[i, j, r] = zero
-            res[i, j, r] = zero
-            b[i, j, r] = one
-            c[i, j, r] = zero
-        a[0, j, r] = zero
-        a[nx - 1, j, r] = vec(-downstream_coupling(g, ts, nx, j))
+        if seg == 0:
+            for ie in range(2):
+                i = ie * (nx - 1)
+                rhs[i, j, r] = zero
+                res[i, j, r] = zero
+                b[i, j, r] = one
+                c[i, j, r] = zero
+            a[0, j, r] = zero
+            a[nx - 1, j, r] = vec(-downstream_coupling(g, ts, nx, j))
         # stations of phi_eta (one-sided at the ends, the mirror at a symmetry plane) and
         # of the y-faces below (j-1/2) and above (j+1/2)
         ja = wp.max(j - 1, 0)
@@ -127,31 +147,47 @@ def make_residual_march(width: int):
         if g.has_body != 0:
             body_lanes = (j >= g.body_lo[1] and j <= g.body_hi[1] and k0 + W - 1 >= g.body_lo[2]
                           and k0 <= g.body_hi[2])
+        if wp.static(W == 1):
+            # one lane (a GPU): a special lane's thread takes the point functions for its
+            # whole segment, so the march below carries no special case (fewer registers)
+            if special_z or outer or body_lanes:
+                for i in range(i0, i1):
+                    rp = residual_at(phis, phins, phin1s, phin2s, g, co, ts, w_up, w_lo, gam,
+                                     i, j, k0)
+                    res[i, j, r] = vec(rp)
+                    rhs[i, j, r] = vec((-th) * rp)
+                    row = x_diagonal_row(phis, g, co, ts, theta, alpha, alpha_sup, i, j, k0)
+                    a[i, j, r] = vec(row[0])
+                    b[i, j, r] = vec(row[1])
+                    c[i, j, r] = vec(row[2])
+                return
         ivz = inv_wz[r]
         ihz_lo = inv_hz_lo[r]
         ihz_hi = inv_hz_hi[r]
-        # the window: stations ja, j, jb at i-1 (m), i (0), i+1 (p)
-        pa_m = phi[0, ja, r]
-        p_m = phi[0, j, r]
-        pb_m = phi[0, jb, r]
-        pa_0 = phi[1, ja, r]
-        p_0 = phi[1, j, r]
-        pb_0 = phi[1, jb, r]
-        # face 1/2: its central flux, u, and phi_eta at i = 0 and 1
+        # the window: stations ja, j, jb at i-1 (m), i (0), i+1 (p), from i = i0
+        pa_m = phi[i0 - 1, ja, r]
+        p_m = phi[i0 - 1, j, r]
+        pb_m = phi[i0 - 1, jb, r]
+        pa_0 = phi[i0, ja, r]
+        p_0 = phi[i0, j, r]
+        pb_0 = phi[i0, jb, r]
+        # face i0-1/2: its central flux, u, and phi_eta at i0-1 and i0
         eta_m = zero
         eta_0 = zero
         if eta_on:
             eta_m = (pb_m - pa_m) * inv_eta
             eta_0 = (pb_0 - pa_0) * inv_eta
-        dxi = (p_0 - p_m) * g.inv_hx[1]
+        dxi = (p_0 - p_m) * g.inv_hx[i0]
         u_m = dxi * ic
-        xiy = f64(0.5) * (g.xi_y[0, j] + g.xi_y[1, j])
+        xiy = f64(0.5) * (g.xi_y[i0 - 1, j] + g.xi_y[i0, j])
         v = f64(0.5) * (eta_m + eta_0) + xiy * dxi
         gy = v + wp.cw_mul(co.H * u_m, v)
         cf_m = flux_elliptic_v(co, u_m) + wp.cw_mul(co.G * v, v) + ch * xiy * gy
         uf_m = flux_hyperbolic_v(co, u_m)   # the upwind flux of face i-1/2
         uf_mm = zero                        # of face i-3/2 (outside the grid at i = 1)
-        for i in range(1, nx - 1):
+        if i0 > 1:
+            uf_mm = flux_hyperbolic_v(co, ((p_m - phi[i0 - 2, j, r]) * g.inv_hx[i0 - 1]) * ic)
+        for i in range(i0, i1):
             pa_p = phi[i + 1, ja, r]
             p_p = phi[i + 1, j, r]
             pb_p = phi[i + 1, jb, r]
@@ -192,7 +228,7 @@ def make_residual_march(width: int):
             zk = wp.cw_mul(phi_kp[i, j, r] - p_0, ihz_hi)
             zb = wp.cw_mul(p_0 - phi_km[i, j, r], ihz_lo)
             dz = wp.cw_mul(zk - zb, ivz)
-            if special_z or outer:
+            if wp.static(W > 1) and (special_z or outer):
                 for q in range(W):
                     k = k0 + q
                     if k == 0 or k == nz - 1 or k == ku - 1 or k == ku:
@@ -206,7 +242,7 @@ def make_residual_march(width: int):
                 tm = (a0 * p_m + a1 * phi_n[i - 1, j, r] + a2 * phi_n1[i - 1, j, r])
                 pxt = (tp - tm) * ixs
                 rr = ch * co.mach2 * ptt + f64(2.0) * co.mach2 * pxt + rr
-            if outer:
+            if wp.static(W > 1) and outer:
                 for q in range(W):
                     k = k0 + q
                     if k == 0 or k == nz - 1:
@@ -216,7 +252,7 @@ def make_residual_march(width: int):
             rhs[i, j, r] = (-th) * rr
             # L_xi's row i (sweeps.x_diagonal_row, lane by lane in the body's box)
             near = False
-            if body_lanes:
+            if wp.static(W > 1) and body_lanes:
                 near = i >= g.body_lo[0] and i <= g.body_hi[0]
             if near:
                 av = vec()
@@ -274,8 +310,9 @@ def make_residual_march(width: int):
             uf_m = flux_hyperbolic_v(co, u_p)
             u_m = u_p
 
-    return wp.kernel(residual_march, name=f"residual_march_w{W}", module="unique",
-                     module_options=_MODULE_OPTIONS)
+    cap = dict(cuda_max_registers=int(max_registers)) if max_registers else {}
+    return wp.kernel(residual_march, name=f"residual_march_w{W}_r{ROWS}", module="unique",
+                     module_options=_MODULE_OPTIONS, **cap)
 
 
 def lane_views(field: wp.array, width: int, shift: int = 0) -> wp.array:
