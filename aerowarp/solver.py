@@ -475,6 +475,9 @@ class FlowSolver:
             self.a_l, self.b_l, self.c_l = self.a, self.b, self.c
         self.cp_up, self.cp_lo = zeros((nx, ny)), zeros((nx, ny))
         self.i_te = arr(self.metrics.i_te, wp.int32)
+        self.wake_weights = zeros((3, nx, ny))   # the wake's d/dx weights (the grid's alone)
+        wp.launch(KC.wake_weights_kernel, dim=ny, inputs=[self.tsp_grid, self.i_te,
+                                                         self.wake_weights], device=dev)
         self.theta, self.alpha, self.alpha_sup = zeros(ny), zeros(ny), zeros(ny)
         self.norm = zeros(1)       # max |R| at checks
         self.norms = zeros(4)      # [max |dphi|, max |phi - phi^n|, their ratio, -]
@@ -650,7 +653,8 @@ class FlowSolver:
                         s.phi, s.phi_n, s.phi_n1, g, self.scheme], device=dev))]
         out += [
             ("wake", lambda: wp.launch(KC.wake_kernel, dim=ny, inputs=[
-                s.phi, g, self.scheme, self.w_up, self.w_lo, s.gam_n, s.gam_n1, self.i_te, s.gam,
+                s.phi, g, self.scheme, self.w_up, self.w_lo, s.gam_n, s.gam_n1, self.i_te,
+                self.wake_weights, s.gam,
                 s.gam_te], device=dev)),
         ]
         return out

@@ -187,6 +187,9 @@ def main():
                   ("march rows 16", dict(lane_march=1, march_rows=16)),
                   ("march rows 32", dict(lane_march=1, march_rows=32)),
                   ("march rows 16 lanes 2", dict(lane_march=2, march_rows=16)),
+                  ("march rows 16 lanes 4", dict(lane_march=4, march_rows=16)),
+                  ("march rows 8 lanes 4", dict(lane_march=4, march_rows=8)),
+                  ("march rows 32 lanes 2", dict(lane_march=2, march_rows=32)),
                   ("march rows 16 cap 128", dict(lane_march=1, march_rows=16,
                                                  march_max_registers=128)),
                   # the line solves' rows read ahead of the recurrence (default

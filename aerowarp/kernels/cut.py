@@ -67,14 +67,51 @@ def surface_jump(phi: wp.array3d(dtype=f64), g: TSPGrid, w_up: wp.array2d(dtype=
 
 
 @wp.kernel
+def wake_weights_kernel(g: TSPGrid, i_te: wp.array(dtype=wp.int32),
+                        weights: wp.array3d(dtype=f64)):
+    """The wake march's difference weights, once for a grid: d Gamma / dx at wake point i
+    is (cg G_i + cp G_prev + cpp G_prev2) / c (second-order backward differences on the
+    uneven points, first order off the edge); ``weights[:, i, j]`` = (cg / c, -cp / c,
+    -cpp / c), 0 off the wake. One thread per station."""
+    j = wp.tid()
+    it = i_te[j]
+    if it < 1:
+        return
+    nx = g.xi.shape[0]
+    inv_c = f64(1.0) / g.chord[j]
+    # the edge's Gamma sits at xi = 1, the last wing point's at xi[it]
+    prev_x = f64(1.0)
+    prev2_x = g.xi[it]
+    for i in range(it + 1, nx):
+        if g.mask[i, j] == MASK_WAKE:
+            xi_i = g.xi[i]
+            h1 = xi_i - prev_x
+            h2 = prev_x - prev2_x
+            cg = f64(1.0) / h1
+            cp = -cg
+            cpp = f64(0.0)
+            if i != it + 1:
+                r = f64(1.0) / (h1 * h2 * (h1 + h2))
+                cg = (f64(2.0) * h1 + h2) * h2 * r
+                cp = -(h1 + h2) * (h1 + h2) * r
+                cpp = h1 * h1 * r
+            weights[0, i, j] = cg * inv_c
+            weights[1, i, j] = -cp * inv_c
+            weights[2, i, j] = -cpp * inv_c
+            prev2_x = prev_x
+            prev_x = xi_i
+
+
+@wp.kernel
 def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
                 w_up: wp.array2d(dtype=f64), w_lo: wp.array2d(dtype=f64),
                 gam_n: wp.array2d(dtype=f64), gam_n1: wp.array2d(dtype=f64),
-                i_te: wp.array(dtype=wp.int32), gam: wp.array2d(dtype=f64),
-                gam_te: wp.array(dtype=f64)):
+                i_te: wp.array(dtype=wp.int32), weights: wp.array3d(dtype=f64),
+                gam: wp.array2d(dtype=f64), gam_te: wp.array(dtype=f64)):
     """Kutta condition and wake: Gamma at the trailing edge, convected Gamma_t + Gamma_x = 0.
 
-    One thread per station j; ``i_te[j]`` is the last wing point (-1 off the wing).
+    One thread per station j; ``i_te[j]`` is the last wing point (-1 off the wing);
+    ``weights`` from :func:`wake_weights_kernel`.
     """
     j = wp.tid()
     it = i_te[j]
@@ -88,23 +125,19 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
     # the edge). Extrapolating from two points amplifies the wake-to-edge feedback of
     # the iteration (gain 1.5) and diverges at large theta; near the edge the jump is
     # flat (the Kutta condition), so the error is small.
-    x1 = g.xi[it]
     # under-relaxed towards the jump (relax = 1: no relaxation)
     gte = gam_te[j] + ts[TS_RELAX] * (surface_jump(phi, g, w_up, w_lo, it, j) - gam_te[j])
     gam_te[j] = gte
     nx = phi.shape[0]
-    inv_c = f64(1.0) / g.chord[j]
-    prev_x = f64(1.0)
     prev_g = gte
-    prev2_x = x1
     prev2_g = gte
+    # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0, i.e.
     # G_i = f_i + p_i G_prev + pp_i G_prev2. The coefficients of WAKE_CHUNK points are
-    # formed first from their loaded inputs (independent of G: their divisions overlap);
-    # the recurrence through them is then two multiply-adds a point. (A load after the
+    # formed first from their loads, without branches (their divisions overlap); the
+    # recurrence through them is then two multiply-adds a point. (A load after the
     # previous point's store would wait on memory at every point; a division in the
     # recurrence would put its latency there too.)
     mv = _ChunkInt()
-    xv = _Chunk()
     fv = _Chunk()
     pv = _Chunk()
     ppv = _Chunk()
@@ -112,30 +145,11 @@ def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
         for q in range(WAKE_CHUNK):
             il = wp.min(i0 + q, nx - 1)
             mv[q] = g.mask[il, j]
-            xv[q] = g.xi[il]
-            fv[q] = a1 * gam_n[il, j] + a2 * gam_n1[il, j]
-        for q in range(WAKE_CHUNK):
-            i = i0 + q
-            if i < nx and mv[q] == MASK_WAKE:
-                xi_i = xv[q]
-                # second-order backward difference on the non-uniform points (prev2, prev, i)
-                h1 = xi_i - prev_x
-                h2 = prev_x - prev2_x
-                cg = f64(1.0) / h1
-                cp = -cg
-                cpp = f64(0.0)
-                if i != it + 1:
-                    r = f64(1.0) / (h1 * h2 * (h1 + h2))
-                    cg = (f64(2.0) * h1 + h2) * h2 * r
-                    cp = -(h1 + h2) * (h1 + h2) * r
-                    cpp = h1 * h1 * r
-                # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0
-                inv_den = f64(1.0) / (a0 + cg * inv_c)
-                fv[q] = -fv[q] * inv_den
-                pv[q] = -cp * inv_c * inv_den
-                ppv[q] = -cpp * inv_c * inv_den
-                prev2_x = prev_x
-                prev_x = xi_i
+            den = wp.where(mv[q] == MASK_WAKE, a0 + weights[0, il, j], f64(1.0))
+            inv_den = f64(1.0) / den
+            fv[q] = -(a1 * gam_n[il, j] + a2 * gam_n1[il, j]) * inv_den
+            pv[q] = weights[1, il, j] * inv_den
+            ppv[q] = weights[2, il, j] * inv_den
         for q in range(WAKE_CHUNK):
             i = i0 + q
             if i < nx and mv[q] == MASK_WAKE:
