@@ -203,3 +203,23 @@ def test_on_the_fly_second_difference_matches_dense(device, dtype, axis, lanes):
     plan.launch(src, *views, source=second_difference_source)
     err = np.max(np.abs(fields[1].numpy() - ref)) / np.max(np.abs(ref))
     assert err <= TOL[dtype], f"{device} axis {axis} {plan.describe()}: rel err {err:.2e}"
+
+
+@pytest.mark.parametrize("axis,shape,lines,steps", [
+    (0, (82, 5, 8), 8, 3),      # the paper grid's x-line length, 2^3 systems of 10 or 11 rows
+    (0, (82, 3, 7), 8, 2),      # a last block of lines past the end (21 lines, 8 a block)
+    (1, (4, 50, 16), 4, 3),     # y-lines
+    (1, (3, 5, 6), 8, 3),       # lines shorter than the 2^3 systems (some of them empty)
+    (0, (9, 2, 4), 2, 0),       # no PCR step: Thomas alone
+    (1, (2, 40, 9), 1, 4)])     # one line a block, four steps
+def test_tile_hybrid_lines_match_dense_solve(device, axis, shape, lines, steps):
+    """The block-cooperative PCR-Thomas hybrid (aerowarp.kernels.tile_lines) against dense
+    solves of the same lines, in place (x = d)."""
+    from aerowarp.kernels.tile_lines import launch_tile_hybrid
+    a, b, c, d = random_systems(shape, seed=60 + axis)
+    ref = dense_solution(a, b, c, d, axis)
+    arrays = [wp.array(q, dtype=wp.float64, device=device) for q in (a, b, c, d)]
+    views = [line_view(q, axis) for q in arrays]
+    launch_tile_hybrid(*views, views[3], lines=lines, steps=steps)
+    err = np.max(np.abs(arrays[3].numpy() - ref)) / np.max(np.abs(ref))
+    assert err <= 1e-12, f"{device} axis {axis}: rel err {err:.2e}"
