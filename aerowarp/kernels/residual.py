@@ -101,18 +101,11 @@ def residual_x_diagonals_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dt
                                 a: wp.array3d(dtype=f64), b: wp.array3d(dtype=f64),
                                 c: wp.array3d(dtype=f64)):
     """residual_kernel and sweeps.x_diagonals_kernel in one launch (a GPU: one launch and
-    one read of the neighbourhood instead of two). Every store comes after every load:
-    the compiler, which cannot know that the outputs do not alias phi, may then share
-    the loads and face values the two have in common."""
+    one read of the neighbourhood instead of two)."""
     i, j, k = wp.tid()
-    r = residual_at(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, i, j, k)
+    store_residual(phi, phi_n, phi_n1, phi_n2, g, co, ts, w_up, w_lo, gam, theta, rhs, res,
+                   i, j, k)
     v = x_diagonal_row(phi, g, co, ts, theta, alpha, alpha_sup, i, j, k)
-    th = theta[j]
-    res[i, j, k] = r
-    if i == 0 or i == phi.shape[0] - 1:
-        rhs[i, j, k] = f64(0.0)   # +0, not -theta * 0 (as store_residual)
-    else:
-        rhs[i, j, k] = -th * r
     a[i, j, k] = v[0]
     b[i, j, k] = v[1]
     c[i, j, k] = v[2]
