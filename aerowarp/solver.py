@@ -652,10 +652,11 @@ class FlowSolver:
                     ("downstream", lambda: wp.launch(KF.downstream_kernel, dim=(ny, nz), inputs=[
                         s.phi, s.phi_n, s.phi_n1, g, self.scheme], device=dev))]
         out += [
-            ("wake", lambda: wp.launch(KC.wake_kernel, dim=ny, inputs=[
-                s.phi, g, self.scheme, self.w_up, self.w_lo, s.gam_n, s.gam_n1, self.i_te,
-                self.wake_weights, s.gam,
-                s.gam_te], device=dev)),
+            ("wake", lambda: wp.launch_tiled(
+                KC.make_wake_kernel(nx), dim=[ny], inputs=[
+                    s.phi, g, self.scheme, self.w_up, self.w_lo, s.gam_n, s.gam_n1, self.i_te,
+                    self.wake_weights, s.gam, s.gam_te],
+                block_dim=KC.WAKE_BLOCK if wp.get_device(dev).is_cuda else 1, device=dev)),
         ]
         return out
 

@@ -105,7 +105,11 @@ def main():
                 row = []
                 for fname, fn in forms:
                     src_fresh()
-                    fn()
+                    try:
+                        fn()
+                    except RuntimeError as exc:   # a tile past the shared memory
+                        row.append(f"{fname}: not launched ({str(exc).split(':')[0]})")
+                        continue
                     err = reference_error(d.numpy(), *host[:3], d0.numpy(), axis)
                     t = timed(lambda fn=fn: (src_fresh(), fn()), dev, args.reps) - copy
                     row.append(f"{fname} {t * 1e6:7.2f} ({t / npts * 1e9:.3f}) err {err:.0e}")

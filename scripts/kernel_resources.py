@@ -47,7 +47,7 @@ def kernels(chunks):
            ("residual + x-diag., cap 80", KR.residual_x_diagonals_capped(80)),
            ("residual + x-diag., cap 64", KR.residual_x_diagonals_capped(64)),
            ("update + downstream", KT.update_downstream_kernel),
-           ("downstream", KF.downstream_kernel), ("wake", KC.wake_kernel),
+           ("downstream", KF.downstream_kernel), ("wake (82 x-points)", KC.make_wake_kernel(82)),
            ("lane march, 1 lane", KM.make_residual_march(1)),
            ("lane march, 1 lane, 16 rows", KM.make_residual_march(1, 16)),
            ("lane march, 1 lane, 16 r., cap 128", KM.make_residual_march(1, 16, 128)),

@@ -7,14 +7,13 @@ dz+-/dx + dz/dtau; in the wake phi jumps by Gamma and phi_z is continuous
 so [Cp] = 0); elsewhere phi is continuous across z = 0.
 """
 
+import functools
+
 import warp as wp
 
 from .structs import MASK_WAKE, MASK_WING, TS_A0, TS_A1, TS_A2, TS_RELAX, TSPGrid, f64
 
 wp.set_module_options({"enable_backward": False})
-WAKE_CHUNK = 8   # wake points read ahead (<= Warp's max_unroll, 16: the loops over them unroll)
-_Chunk = wp.types.vector(length=WAKE_CHUNK, dtype=f64)
-_ChunkInt = wp.types.vector(length=WAKE_CHUNK, dtype=wp.int32)
 
 
 @wp.func
@@ -102,61 +101,65 @@ def wake_weights_kernel(g: TSPGrid, i_te: wp.array(dtype=wp.int32),
             prev_x = xi_i
 
 
-@wp.kernel
-def wake_kernel(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
-                w_up: wp.array2d(dtype=f64), w_lo: wp.array2d(dtype=f64),
-                gam_n: wp.array2d(dtype=f64), gam_n1: wp.array2d(dtype=f64),
-                i_te: wp.array(dtype=wp.int32), weights: wp.array3d(dtype=f64),
-                gam: wp.array2d(dtype=f64), gam_te: wp.array(dtype=f64)):
-    """Kutta condition and wake: Gamma at the trailing edge, convected Gamma_t + Gamma_x = 0.
+@functools.cache
+def make_wake_kernel(nx: int):
+    """The Kutta condition and the wake march (Gamma_t + Gamma_x = 0) for grids of ``nx``
+    x-points: a block a station. Its threads load the station's wake inputs (mask,
+    weights, the two earlier levels) into shared memory together, one memory wait for the
+    whole line; its first thread then marches the recurrence from there. (Loaded a chunk
+    at a time by one thread, the line waited on memory once a chunk: 11 us of a 108-us
+    iteration on the paper grid, the chunk's divisions taken out of it or not.)
+    Launch with ``wp.launch_tiled(..., dim=[ny], block_dim=WAKE_BLOCK)`` (1 on the CPU)."""
+    NX = int(nx)
 
-    One thread per station j; ``i_te[j]`` is the last wing point (-1 off the wing);
-    ``weights`` from :func:`wake_weights_kernel`.
-    """
-    j = wp.tid()
-    it = i_te[j]
-    if it < 1:
-        gam_te[j] = f64(0.0)
-        return
-    a0 = ts[TS_A0]  # a_k / dt
-    a1 = ts[TS_A1]
-    a2 = ts[TS_A2]
-    # Gamma at the trailing edge = the jump at the last wing point (half a cell ahead of
-    # the edge). Extrapolating from two points amplifies the wake-to-edge feedback of
-    # the iteration (gain 1.5) and diverges at large theta; near the edge the jump is
-    # flat (the Kutta condition), so the error is small.
-    # under-relaxed towards the jump (relax = 1: no relaxation)
-    gte = gam_te[j] + ts[TS_RELAX] * (surface_jump(phi, g, w_up, w_lo, it, j) - gam_te[j])
-    gam_te[j] = gte
-    nx = phi.shape[0]
-    prev_g = gte
-    prev2_g = gte
-    # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0, i.e.
-    # G_i = f_i + p_i G_prev + pp_i G_prev2. The coefficients of WAKE_CHUNK points are
-    # formed first from their loads, without branches (their divisions overlap); the
-    # recurrence through them is then two multiply-adds a point. (A load after the
-    # previous point's store would wait on memory at every point; a division in the
-    # recurrence would put its latency there too.)
-    mv = _ChunkInt()
-    fv = _Chunk()
-    pv = _Chunk()
-    ppv = _Chunk()
-    for i0 in range(it + 1, nx, WAKE_CHUNK):
-        for q in range(WAKE_CHUNK):
-            il = wp.min(i0 + q, nx - 1)
-            mv[q] = g.mask[il, j]
-            den = wp.where(mv[q] == MASK_WAKE, a0 + weights[0, il, j], f64(1.0))
-            inv_den = f64(1.0) / den
-            fv[q] = -(a1 * gam_n[il, j] + a2 * gam_n1[il, j]) * inv_den
-            pv[q] = weights[1, il, j] * inv_den
-            ppv[q] = weights[2, il, j] * inv_den
-        for q in range(WAKE_CHUNK):
-            i = i0 + q
-            if i < nx and mv[q] == MASK_WAKE:
-                gi = fv[q] + pv[q] * prev_g + ppv[q] * prev2_g
+    def wake(phi: wp.array3d(dtype=f64), g: TSPGrid, ts: wp.array(dtype=f64),
+             w_up: wp.array2d(dtype=f64), w_lo: wp.array2d(dtype=f64),
+             gam_n: wp.array2d(dtype=f64), gam_n1: wp.array2d(dtype=f64),
+             i_te: wp.array(dtype=wp.int32), weights: wp.array3d(dtype=f64),
+             gam: wp.array2d(dtype=f64), gam_te: wp.array(dtype=f64)):
+        """Gamma at the trailing edge, then convected: one block per station j;
+        ``i_te[j]`` is the last wing point (-1 off the wing); ``weights`` from
+        :func:`wake_weights_kernel`."""
+        j, lane = wp.tid()
+        it = i_te[j]
+        if it < 1:
+            if lane == 0:
+                gam_te[j] = f64(0.0)
+            return
+        tm = wp.tile_load(g.mask, shape=(NX, 1), offset=(0, j), storage="shared")
+        tw = wp.tile_load(weights, shape=(3, NX, 1), offset=(0, 0, j), storage="shared")
+        tn = wp.tile_load(gam_n, shape=(NX, 1), offset=(0, j), storage="shared")
+        tn1 = wp.tile_load(gam_n1, shape=(NX, 1), offset=(0, j), storage="shared")
+        if lane != 0:
+            return
+        a0 = ts[TS_A0]  # a_k / dt
+        a1 = ts[TS_A1]
+        a2 = ts[TS_A2]
+        # Gamma at the trailing edge = the jump at the last wing point (half a cell ahead
+        # of the edge). Extrapolating from two points amplifies the wake-to-edge feedback
+        # of the iteration (gain 1.5) and diverges at large theta; near the edge the jump
+        # is flat (the Kutta condition), so the error is small.
+        # under-relaxed towards the jump (relax = 1: no relaxation)
+        gte = gam_te[j] + ts[TS_RELAX] * (surface_jump(phi, g, w_up, w_lo, it, j) - gam_te[j])
+        gam_te[j] = gte
+        prev_g = gte
+        prev2_g = gte
+        # (a0 G + a1 G^n + a2 G^{n-1})/dt + (cg G + cp G_prev + cpp G_prev2)/c = 0, i.e.
+        # G_i = f_i + p_i G_prev + pp_i G_prev2
+        for i in range(it + 1, NX):
+            if tm[i, 0] == MASK_WAKE:
+                inv_den = f64(1.0) / (a0 + tw[0, i, 0])
+                f = -(a1 * tn[i, 0] + a2 * tn1[i, 0]) * inv_den
+                gi = f + tw[1, i, 0] * inv_den * prev_g + tw[2, i, 0] * inv_den * prev2_g
                 gam[i, j] = gi
                 prev2_g = prev_g
                 prev_g = gi
+
+    return wp.kernel(wake, name=f"wake_nx{NX}", module="unique",
+                     module_options={"enable_backward": False})
+
+
+WAKE_BLOCK = 64   # threads a station's block on CUDA (they share the loads)
 
 
 @wp.kernel

@@ -13,8 +13,12 @@ instead of ``2 n``, in one launch, with the line's data read once (no global wor
 fields, unlike :class:`.tridiag.PartitionSolve`'s three launches).
 
 Stored diagonals only (the x-sweep's form); on the CPU a block is one thread, which does
-the same arithmetic. A benchmark candidate for the short sweeps of a GPU
-(scripts/bench_tile_lines.py), not yet planned by the flow solver.
+the same arithmetic. Measured, not planned by the flow solver: on an H200 the paper
+grid's x-lines took 17.6 us in the best form (8 lines a block, 4 steps, 128 threads)
+against 18.5 partitioned and 22.9 by chunked Thomas, but its y- and z-lines 23.6 and
+14.7 against 15.3 and 12.2 by Thomas, the other forms slower still (up to 80 us), and
+long lines do not fit shared memory (246 rows: 323 KB; scripts/bench_tile_lines.py,
+docs/benchmarks/tile_lines_h200.txt).
 """
 
 import functools
