@@ -678,6 +678,7 @@ def from_case(case, flow, free=None, structure_on_device: bool = True):
                            structure_on_device=structure_on_device,
                            time_step=dict(scheme=tm.scheme, subiterations=tm.subiterations,
                                           tolerance=tm.subiteration_tolerance,
-                                          max_subiterations=tm.max_subiterations))
+                                          max_subiterations=tm.max_subiterations,
+                                          first_guess=tm.first_guess))
     ae.default_steps = tm.steps or int(math.ceil(AUTO_PERIODS * 2.0 * math.pi / (w_lo * dt)))
     return ae, cs, free

@@ -265,6 +265,13 @@ class TimeSpec:
                                           "correction, per change of phi over the step.",
                                           low=0.0, low_open=True, high=1.0)
     max_subiterations: int = param(96, doc="Cap of the automatic rule.", low=6, high=1000)
+    first_guess: str = param("quadratic", doc="Where a dual-time step's sub-iterations "
+                             "start: phi and the wake's Gamma extrapolated from the three "
+                             "levels before ('quadratic'), from two ('linear'), or the old "
+                             "level ('old level', 0.6.0 and before). Quadratic takes about 2/3 "
+                             "of the old level's sub-iterations at the same tolerance "
+                             "(docs/flow-solver.md).",
+                             choices=("quadratic", "linear", "old level"))
     steady_steps: int = param(2000, doc="Most steps of the steady march.", low=0, high=10_000_000)
     steady_tolerance: float = param(1e-8, doc="Steady march stops when the max residual is below "
                                     "this.", low=0.0, low_open=True)

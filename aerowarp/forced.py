@@ -102,13 +102,15 @@ def run_forced_motion(solver, motion: str, amplitude: float, reduced_frequency: 
                       pitch_axis: float = 0.25, mode_shape=None, moment_axis: float = 0.25,
                       progress=None, scheme: str = "dual", tolerance: float = TimeStep.tolerance,
                       max_subiterations: int = TimeStep.max_subiterations,
-                      check_every: int | None = None) -> ForcedResponse:
+                      check_every: int | None = None,
+                      first_guess: str = TimeStep.first_guess) -> ForcedResponse:
     """March ``cycles`` periods of q = amplitude sin(k tau) and analyse the last one.
 
     ``motion``: "pitch" (amplitude in radians, nose up, about x = pitch_axis),
     "plunge" (chords, up +) or "mode" (``mode_shape`` = (h, dh/dx) arrays on the
     cut). The time step (``scheme``, ``subiterations`` with 0 = automatic,
-    ``tolerance``, ``max_subiterations``) is :class:`aerowarp.solver.TimeStep`'s.
+    ``tolerance``, ``max_subiterations``, ``first_guess``) is
+    :class:`aerowarp.solver.TimeStep`'s.
     ``progress(step, total)`` is called after every step. Raises
     :class:`aerowarp.solver.NonFiniteFlowError` (its ``state`` the last finite one) if
     the flow goes non-finite, found within ``check_every`` steps.
@@ -127,7 +129,8 @@ def run_forced_motion(solver, motion: str, amplitude: float, reduced_frequency: 
         h, hx = solver.rigid_shapes(motion, pitch_axis)
     solver.set_motion_shapes(h, hx)
     dt = 2.0 * math.pi / k / steps_per_cycle
-    ts = solver.set_time_step(dt, scheme, subiterations, tolerance, max_subiterations)
+    ts = solver.set_time_step(dt, scheme, subiterations, tolerance, max_subiterations,
+                              first_guess)
     n = cycles * steps_per_cycle
     ny = solver.shape[1]
     dev = solver.device

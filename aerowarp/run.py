@@ -155,7 +155,7 @@ def run_forced(case, solver, out, progress, vtk=None) -> ForcedResponse:
                 steps_per_cycle=spc, subiterations=tm.subiterations, pitch_axis=m.pitch_axis,
                 mode_shape=shape,
                 moment_axis=m.pitch_axis, scheme=tm.scheme, tolerance=tm.subiteration_tolerance,
-                max_subiterations=tm.max_subiterations,
+                max_subiterations=tm.max_subiterations, first_guess=tm.first_guess,
                 progress=lambda s, n: (bar.update(1) if bar is not None else None,
                                        snap(s)))
     except NonFiniteFlowError as exc:

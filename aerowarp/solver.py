@@ -45,7 +45,7 @@ from .kernels import sweeps as KS
 from .kernels import timestep as KT
 from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
                               TS_DOWNSTREAM, TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M,
-                              TS_REGULAR, TS_RELAX, TS_SIZE, TSPCoef)
+                              TS_PREDICT, TS_REGULAR, TS_RELAX, TS_SIZE, TSPCoef)
 from .kernels.tridiag import (LinePlan, PartitionSolve, PCRSolve, line_view, plan_lines,
                               stored_diagonals, stored_source, transpose_first_to_last,
                               transpose_last_to_first)
@@ -60,6 +60,10 @@ STEADY = dict(a=(0.0, 0.0, 0.0), b=(0.0, 0.0, 0.0, 0.0))
 BDF1 = dict(a=(1.0, -1.0, 0.0), b=(1.0, -2.0, 1.0, 0.0))
 BDF2 = dict(a=(1.5, -2.0, 0.5), b=(2.0, -5.0, 4.0, -1.0))
 TIME_SCHEMES = ("dual", "af")
+# a dual-time step's first guess -> ts[TS_PREDICT]: the extrapolation's order. Quadratic:
+# AGARD 445.6's coupled response at M 0.954 takes 12.5 sub-iterations a step instead of
+# 18.0 at the same tolerance, q nearer the converged one (docs/flow-solver.md, "Time stepping")
+FIRST_GUESSES = {"old level": 0, "linear": 1, "quadratic": 2}
 PSEUDO_CAPACITY = 32  # longest pseudo-time sequence (a fixed array, so graphs stay valid)
 
 
@@ -86,12 +90,16 @@ class TimeStep:
     step (dual); 0 = automatic: whole cycles of the pseudo-time sequence (six) until
     the last correction max |dphi| is below ``tolerance`` times the change of phi over
     the step, stopping at the first whole cycle at or past ``max_subiterations``.
+    ``first_guess``: where a dual-time step's sub-iterations start, phi and Gamma
+    extrapolated from the earlier levels (``"quadratic"``, ``"linear"``) or the old level
+    (``"old level"``, the AF step's always).
     """
     dt: float
     scheme: str = "dual"
     subiterations: int = 0
     tolerance: float = 1e-3
     max_subiterations: int = 96
+    first_guess: str = "quadratic"
 
     def __post_init__(self):
         if not (self.dt > 0 and math.isfinite(self.dt)):
@@ -100,6 +108,9 @@ class TimeStep:
             raise ValueError(f"time scheme {self.scheme!r}: must be one of {TIME_SCHEMES}")
         if self.subiterations < 0 or self.max_subiterations < 1:
             raise ValueError("subiterations must be >= 0 and max_subiterations >= 1")
+        if self.first_guess not in FIRST_GUESSES:
+            raise ValueError(f"first guess {self.first_guess!r}: must be one of "
+                             f"{tuple(FIRST_GUESSES)}")
 
     @property
     def automatic(self) -> bool:
@@ -764,7 +775,8 @@ class FlowSolver:
                   device=self.device)
 
     # ------------------------------------------------------------ the time scheme
-    def _write_scheme(self, weights, dt: float, alpha_pseudo: float, pseudo, first=None) -> None:
+    def _write_scheme(self, weights, dt: float, alpha_pseudo: float, pseudo, first=None,
+                      predict: int = 0) -> None:
         """Time weights (``first``: those of a step from rest, default the same), dt,
         alpha_p and the pseudo-time sequence (theta_p; inf: none) into the device arrays
         (the state, clock and counters included, is kept)."""
@@ -777,6 +789,7 @@ class FlowSolver:
         ts[TS_ALPHA_P] = alpha_pseudo
         ts[TS_RELAX] = 1.0
         ts[TS_DOWNSTREAM] = {"implicit": 1.0, "lagged": 0.0}[self.DOWNSTREAM_ROW]
+        ts[TS_PREDICT] = predict
         if self.tsp_grid.nonreflecting == 1:
             ts[TS_OUTER_M] = math.sqrt(self.coefficients.A)
             if self.coefficients.E < 0.0:   # supersonic free stream: the Mach waves leave too
@@ -803,13 +816,15 @@ class FlowSolver:
 
     def set_time_step(self, dt: float, scheme: str = "dual", subiterations: int = 0,
                       tolerance: float = TimeStep.tolerance,
-                      max_subiterations: int = TimeStep.max_subiterations) -> TimeStep:
+                      max_subiterations: int = TimeStep.max_subiterations,
+                      first_guess: str = TimeStep.first_guess) -> TimeStep:
         """Configure the time step (see :class:`TimeStep`); the state is kept."""
         ts = TimeStep(float(dt), scheme, int(subiterations), float(tolerance),
-                      int(max_subiterations))
+                      int(max_subiterations), str(first_guess))
         self.time_step = ts
         pseudo = [math.inf] if ts.scheme == "af" else self.adi_parameters()
-        self._write_scheme(BDF2, ts.dt, 0.0, pseudo, first=BDF1)
+        self._write_scheme(BDF2, ts.dt, 0.0, pseudo, first=BDF1,
+                           predict=FIRST_GUESSES[ts.first_guess] if ts.scheme == "dual" else 0)
         self._graphs.pop("step", None)
         return ts
 

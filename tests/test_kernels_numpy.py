@@ -56,7 +56,8 @@ def test_theta_kernel(solver):
 
 
 def test_begin_step_and_update_kernels(solver):
-    """A step shifts n-2 <- n-1 <- n <- phi (and Gamma), keeps phi as the first guess,
+    """A step shifts n-2 <- n-1 <- n <- phi (and Gamma), starts the new level from the
+    default first guess (the quadratic extrapolation 3 (phi^n - phi^{n-1}) + phi^{n-2}),
     advances the clock by dt and counts; the update adds dphi and counts the iteration."""
     s = solver
     rng = np.random.default_rng(1)
@@ -70,10 +71,13 @@ def test_begin_step_and_update_kernels(solver):
     wp.launch(KT.begin_step_kernel, dim=s.shape, inputs=[
         s.phi, s.phi_n, s.phi_n1, s.phi_n2, s.gam, s.gam_n, s.gam_n1, s.scheme, s.state.clock,
         s.state.counters], device=s.device)
-    for a, v in zip((s.phi, s.phi_n, s.phi_n1, s.phi_n2), (lv[0], lv[0], lv[1], lv[2])):
+    for a, v in zip((s.phi_n, s.phi_n1, s.phi_n2), (lv[0], lv[1], lv[2])):
         np.testing.assert_array_equal(a.numpy(), v)
-    for a, v in zip((s.gam, s.gam_n, s.gam_n1), (gam[0], gam[0], gam[1])):
+    np.testing.assert_allclose(s.phi.numpy(), 3 * (lv[0] - lv[1]) + lv[2], rtol=0, atol=1e-14)
+    for a, v in zip((s.gam_n, s.gam_n1), (gam[0], gam[1])):
         np.testing.assert_array_equal(a.numpy(), v)
+    np.testing.assert_allclose(s.gam.numpy(), 3 * (gam[0] - gam[1]) + gam[2], rtol=0,
+                               atol=1e-14)
     assert s.state.clock.numpy()[0] == 1.75
     c = s.state.counters.numpy()
     assert (c[CT_ITER], c[CT_STEP], c[CT_SUB]) == (0, 8, 0)
@@ -86,12 +90,15 @@ def test_begin_step_and_update_kernels(solver):
         s.state.counters], device=s.device)
     np.testing.assert_allclose(s.scheme.numpy()[:7], np.r_[BDF1["a"], BDF1["b"]] / scale, rtol=1e-15)
     assert s.state.counters.numpy()[CT_REST] == 0
+    # from rest every level is the same: the extrapolation is the old level, exactly
+    np.testing.assert_array_equal(s.phi.numpy(), s.phi_n.numpy())
     s.state.counters.assign(np.array([3, 7, 5, 0], dtype=np.int32))
     d = rng.standard_normal(s.shape)
     s.rhs.assign(d)
+    p0 = s.phi.numpy().copy()
     wp.launch(KT.update_kernel, dim=s.shape, inputs=[s.phi, s.rhs, s.state.counters],
               device=s.device)
-    np.testing.assert_allclose(s.phi.numpy(), lv[0] + d, rtol=1e-15)
+    np.testing.assert_allclose(s.phi.numpy(), p0 + d, rtol=1e-15)
     c = s.state.counters.numpy()
     assert (c[CT_ITER], c[CT_SUB]) == (4, 6)  # one more than before the update
 

@@ -260,3 +260,64 @@ def test_final_state_file_restarts_a_run(tmp_path):
         solver.step()
     assert t.steps_taken == s.steps_taken == 4
     np.testing.assert_array_equal(t.phi.numpy(), s.phi.numpy())
+
+
+@pytest.mark.parametrize("guess,weights", [("old level", (1, 0, 0)), ("linear", (2, -1, 0)),
+                                           ("quadratic", (3, -3, 1))])
+def test_a_step_starts_from_its_first_guess(device, guess, weights):
+    """begin_step shifts the levels (n-2 <- n-1 <- n <- current) and starts the new level
+    from the extrapolation of the three it had, phi and Gamma alike (weights written out
+    here); the AF step always from the old level."""
+    s = plate(device, graphs=False)
+    rng = np.random.default_rng(8)
+    st = s.state
+    levels = [rng.standard_normal(s.shape) for _ in range(3)]
+    gams = [rng.standard_normal(s.shape[:2]) for _ in range(3)]
+    for a, v in zip((st.phi, st.phi_n, st.phi_n1), levels):
+        a.assign(v)
+    for a, v in zip((st.gam, st.gam_n, st.gam_n1), gams):
+        a.assign(v)
+    for scheme, w in (("dual", weights), ("af", (1, 0, 0))):
+        for a, v in zip((st.phi, st.phi_n, st.phi_n1), levels):
+            a.assign(v)
+        for a, v in zip((st.gam, st.gam_n, st.gam_n1), gams):
+            a.assign(v)
+        s.set_time_step(0.1, scheme, first_guess=guess)
+        s.begin_step()
+        np.testing.assert_array_equal(st.phi_n.numpy(), levels[0])
+        np.testing.assert_array_equal(st.phi_n1.numpy(), levels[1])
+        np.testing.assert_array_equal(st.phi_n2.numpy(), levels[2])
+        np.testing.assert_array_equal(st.gam_n.numpy(), gams[0])
+        np.testing.assert_array_equal(st.gam_n1.numpy(), gams[1])
+        np.testing.assert_allclose(st.phi.numpy(), sum(c * v for c, v in zip(w, levels)),
+                                   rtol=0, atol=1e-14)
+        np.testing.assert_allclose(st.gam.numpy(), sum(c * v for c, v in zip(w, gams)),
+                                   rtol=0, atol=1e-14)
+
+
+def test_quadratic_first_guess_takes_fewer_sub_iterations_to_a_closer_answer():
+    """A transonic section pitching (NACA 65A006 at M 0.8, k 0.4, automatic
+    sub-iterations at the default 1e-3): started from the quadratic extrapolation of the
+    levels, a step takes fewer sub-iterations than started from the old level, and its
+    lift history lies nearer the history converged to 1e-7 (the same discrete
+    equations: the independent reference)."""
+    case = naca65a_section_2d(0.8, thickness=0.06, points=24)
+    grid = build_grid(case)
+    runs = {}
+    for name, guess, tol in (("reference", "quadratic", 1e-7), ("old level", "old level", 1e-3),
+                             ("quadratic", "quadratic", 1e-3)):
+        s = FlowSolver(case, grid)
+        assert s.steady(max_iterations=3000, tolerance=1e-6).converged
+        s.start_from_rest()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            runs[name] = run_forced_motion(s, "pitch", math.radians(0.5), 0.4, cycles=2,
+                                           steps_per_cycle=32, tolerance=tol,
+                                           max_subiterations=400, first_guess=guess)
+    ref = runs["reference"].cl[:, 0]
+    err = {n: np.abs(runs[n].cl[:, 0] - ref).max() / np.abs(ref - ref.mean()).max()
+           for n in ("old level", "quadratic")}
+    subs = {n: runs[n].subiterations for n in err}
+    assert subs["quadratic"] < 0.85 * subs["old level"], subs
+    assert err["quadratic"] < err["old level"], err
+    assert err["old level"] < 2e-2    # both near the converged history at 1e-3

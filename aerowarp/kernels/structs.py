@@ -44,6 +44,8 @@ TS_REGULAR = 19    # 19..25: a, b of every later step; a step scales one set int
 TS_OUTER_M = 26    # M on non-reflecting upper/lower faces, 0 with 'paper' walls
 TS_OUTER_BETA = 27 # sqrt(M^2 - 1) there in a supersonic free stream, else 0
 TS_DOWNSTREAM = 28 # 1: the downstream condition a row of L_xi (implicit); 0: identity (lagged)
+TS_PREDICT = 29    # the first guess of a step's phi and Gamma: 0 the old level, 1 linear and
+                   # 2 quadratic extrapolation from the levels before it
 TS_SIZE = 32
 
 # counters[]: iteration index into the pseudo-time sequence, steps taken, sub-iterations

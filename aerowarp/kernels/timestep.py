@@ -14,7 +14,8 @@ import functools
 import warp as wp
 
 from .structs import (CT_ITER, CT_REST, CT_STEP, CT_SUB, TS_A0, TS_ALPHA_P, TS_B0, TS_DT, TS_FIRST,
-                      TS_NONREFLECT, TS_NSEQ, TS_OUTER_M, TS_REGULAR, TSPCoef, TSPGrid, f64)
+                      TS_NONREFLECT, TS_NSEQ, TS_OUTER_M, TS_PREDICT, TS_REGULAR, TSPCoef,
+                      TSPGrid, f64)
 from .farfield import downstream_value
 
 wp.set_module_options({"enable_backward": False})
@@ -129,18 +130,34 @@ def begin_step_kernel(phi: wp.array3d(dtype=f64), phi_n: wp.array3d(dtype=f64),
     """Shift the time levels (n-2 <- n-1 <- n <- current), advance the clock and choose
     the step's weights.
 
-    phi keeps the old level as the first guess of the new one. After this kernel
+    The first guess of the new level (phi, Gamma): the old level, or extrapolated from it
+    and the levels before (ts[TS_PREDICT] 1: linear, 2: quadratic). After this kernel
     clock[0] is the new level's tau and counters[CT_STEP] counts it. A step from rest
     (counters[CT_REST] = 1: its history is one level repeated) takes the first-step
     weights (first order), every later one the regular weights (second order).
     """
     i, j, k = wp.tid()
-    phi_n2[i, j, k] = phi_n1[i, j, k]
-    phi_n1[i, j, k] = phi_n[i, j, k]
-    phi_n[i, j, k] = phi[i, j, k]
+    p0 = phi[i, j, k]
+    p1 = phi_n[i, j, k]
+    p2 = phi_n1[i, j, k]
+    phi_n2[i, j, k] = p2
+    phi_n1[i, j, k] = p1
+    phi_n[i, j, k] = p0
+    order = ts[TS_PREDICT]
+    if order == f64(1.0):
+        phi[i, j, k] = f64(2.0) * p0 - p1
+    elif order == f64(2.0):
+        phi[i, j, k] = f64(3.0) * (p0 - p1) + p2
     if k == 0:
-        gam_n1[i, j] = gam_n[i, j]
-        gam_n[i, j] = gam[i, j]
+        g0 = gam[i, j]
+        g1 = gam_n[i, j]
+        g2 = gam_n1[i, j]
+        gam_n1[i, j] = g1
+        gam_n[i, j] = g0
+        if order == f64(1.0):
+            gam[i, j] = f64(2.0) * g0 - g1
+        elif order == f64(2.0):
+            gam[i, j] = f64(3.0) * (g0 - g1) + g2
     if i == 0 and j == 0 and k == 0:
         clock[0] = clock[0] + ts[TS_DT]
         counters[CT_STEP] = counters[CT_STEP] + 1
