@@ -72,7 +72,8 @@ def summary(case, solver, steady, forced) -> dict:
              "kind": m.kind, "reduced_frequency": m.reduced_frequency, "amplitude": m.amplitude,
              "units": "per radian" if m.kind == "pitch" else "per chord",
              "steps_per_cycle": forced.steps_per_cycle, "dt": ts.dt, "cycles": m.cycles,
-             "scheme": ts.scheme, "subiterations_per_step": forced.subiterations,
+             "scheme": ts.scheme, "subiteration_tolerance": ts.tolerance,
+             "first_guess": ts.first_guess, "subiterations_per_step": forced.subiterations,
              "subiteration_ratio": forced.convergence}
         if not case.body_alone:
             CLh, CMh = L.total_loads(grid, forced.cl_harmonic, forced.cm_harmonic)
@@ -197,6 +198,9 @@ def aeroelastic_summary(case, ae, cs, free, history, ident) -> dict:
         "moment_axis_meaning": "x (chords) of history.csv's CM: a section's elastic axis, "
                                "else motion.pitch_axis",
         "dt": ae.dt, "dt_seconds": ae.dt * ts,
+        "scheme": ae.flow.time_step.scheme,
+        "subiteration_tolerance": ae.flow.time_step.tolerance,
+        "first_guess": ae.flow.time_step.first_guess,
         "steps": int(history.rows - 1),
         "steps_per_period_highest_mode": ae.steps_per_period(),
         "free_stream": {"mach": free.mach, "velocity_m_s": free.velocity,

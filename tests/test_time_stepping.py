@@ -107,6 +107,8 @@ def test_shipped_plate_case_with_default_time_keys_matches_theodorsen(tmp_path):
     assert f["CL_magnitude"] == pytest.approx(abs(ref), rel=0.03)
     assert abs(f["CL_phase_deg"] - math.degrees(np.angle(ref))) < 3.0
     assert f["steps_per_cycle"] == 64 and f["scheme"] == "dual"
+    # the step's settings behind the numbers are recorded: the defaults here
+    assert (f["subiteration_tolerance"], f["first_guess"]) == (1e-3, "quadratic")
 
 
 @pytest.mark.parametrize("kw,needle", [
@@ -273,10 +275,6 @@ def test_a_step_starts_from_its_first_guess(device, guess, weights):
     st = s.state
     levels = [rng.standard_normal(s.shape) for _ in range(3)]
     gams = [rng.standard_normal(s.shape[:2]) for _ in range(3)]
-    for a, v in zip((st.phi, st.phi_n, st.phi_n1), levels):
-        a.assign(v)
-    for a, v in zip((st.gam, st.gam_n, st.gam_n1), gams):
-        a.assign(v)
     for scheme, w in (("dual", weights), ("af", (1, 0, 0))):
         for a, v in zip((st.phi, st.phi_n, st.phi_n1), levels):
             a.assign(v)
