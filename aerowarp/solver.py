@@ -46,8 +46,8 @@ from .kernels import timestep as KT
 from .kernels.structs import (CT_ITER, CT_REST, CT_SIZE, CT_STEP, TS_A0, TS_ALPHA_P, TS_DT, TS_FIRST,
                               TS_DOWNSTREAM, TS_NONREFLECT, TS_NSEQ, TS_OUTER_BETA, TS_OUTER_M,
                               TS_PREDICT, TS_REGULAR, TS_RELAX, TS_SIZE, TSPCoef)
-from .kernels.tridiag import (LinePlan, PartitionSolve, PCRSolve, TileLineSolve, line_view,
-                              plan_lines, stored_diagonals, stored_source, transpose_first_to_last,
+from .kernels.tridiag import (LinePlan, PartitionSolve, PCRSolve, line_view, plan_lines,
+                              stored_diagonals, stored_source, transpose_first_to_last,
                               transpose_last_to_first)
 from .metrics import device_grid, grid_metrics
 from .tangency import rigid_shapes, static_tangency
@@ -243,9 +243,6 @@ class FlowSolver:
     ``partition_axes``: the sweeps solved by the partition method, a thread a segment of
     ``partition_rows`` rows (defaults :attr:`PARTITION_AXES`, :attr:`PARTITION_ROWS`;
     :class:`.kernels.tridiag.PartitionSolve`; on CUDA the sweeps of few lines).
-    ``tile_axes``: the sweeps solved through shared memory, ``tile_lines`` lines a block
-    (defaults :attr:`TILE_AXES`, :attr:`TILE_LINES`; :class:`.kernels.tridiag.TileLineSolve`;
-    z-lines so solved in place, whatever ``z_transposed``).
     ``line_form_ahead``: chunked GPU lines form the y/z rows with each chunk's loads
     (default :attr:`LINE_FORM_AHEAD`).
     ``residual_max_registers``: a register cap for the fused residual pass on CUDA
@@ -294,13 +291,6 @@ class FlowSolver:
     PARTITION_AXES = None
     PARTITION_ROWS = 8
     PARTITION_MAX_LINES = 8192
-    # sweeps solved through shared memory (kernels/tridiag.TileLineSolve: TILE_LINES lines a
-    # block, their right sides loaded and stored by coalesced tiles, a thread a line's
-    # recurrence in shared memory); z-lines so are solved in place, without the two
-    # transposed copies. TILE_AXES None: GPU_TILE_AXES on CUDA, none on the CPU
-    TILE_AXES = None
-    GPU_TILE_AXES = ""
-    TILE_LINES = 32
     # chunked GPU lines (LinePlan kind "chunked"): the y/z rows, formed from metrics on the
     # fly, formed with each chunk's loads (True) or row by row in the recurrence (False)
     LINE_FORM_AHEAD = False
@@ -373,8 +363,7 @@ class FlowSolver:
                  partition_axes: str | None = None, partition_rows: int | None = None,
                  line_form_ahead: bool | None = None,
                  residual_max_registers: int | None = None, march_rows: int | None = None,
-                 march_max_registers: int | None = None, tile_axes: str | None = None,
-                 tile_lines: int | None = None):
+                 march_max_registers: int | None = None):
         init_warp()
         self.device = resolve_device(device)
         self._device_name = str(wp.get_device(self.device))
@@ -417,20 +406,6 @@ class FlowSolver:
         self.pcr_axes = self.PCR_AXES if pcr_axes is None else str(pcr_axes)
         if set(self.pcr_axes) - set("xyz"):
             raise ValueError(f"pcr_axes: letters of 'xyz', got {pcr_axes!r}")
-        if tile_axes is None:
-            tile_axes = self.TILE_AXES
-        if tile_axes is None:
-            tile_axes = self.GPU_TILE_AXES if wp.get_device(dev).is_cuda else ""
-        self.tile_axes = str(tile_axes)
-        if set(self.tile_axes) - set("xyz"):
-            raise ValueError(f"tile_axes: letters of 'xyz', got {tile_axes!r}")
-        if set(self.tile_axes) & set(self.pcr_axes):
-            raise ValueError(f"an axis in both pcr_axes ({self.pcr_axes!r}) and "
-                             f"tile_axes ({self.tile_axes!r})")
-        self.tile_lines = self.TILE_LINES if tile_lines is None else tile_lines
-        if (not isinstance(self.tile_lines, numbers.Integral) or isinstance(self.tile_lines, bool)
-                or self.tile_lines < 1):
-            raise ValueError(f"tile_lines = {tile_lines!r}: the lines a block, an int >= 1")
         if partition_axes is None:
             partition_axes = self.PARTITION_AXES
         if partition_axes is None:
@@ -438,16 +413,13 @@ class FlowSolver:
             fly = (self.X_DIAGONALS if x_diagonals is None else x_diagonals) == "on the fly"
             partition_axes = "".join(
                 "xyz"[a] for a in range(3) if wp.get_device(dev).is_cuda
-                and lines[a] < self.PARTITION_MAX_LINES
-                and "xyz"[a] not in self.pcr_axes + self.tile_axes and not (a == 0 and fly))
+                and lines[a] < self.PARTITION_MAX_LINES and "xyz"[a] not in self.pcr_axes
+                and not (a == 0 and fly))
         self.partition_axes = str(partition_axes)
         if set(self.partition_axes) - set("xyz"):
             raise ValueError(f"partition_axes: letters of 'xyz', got {partition_axes!r}")
         if set(self.partition_axes) & set(self.pcr_axes):
             raise ValueError(f"an axis in both pcr_axes ({self.pcr_axes!r}) and "
-                             f"partition_axes ({self.partition_axes!r})")
-        if set(self.partition_axes) & set(self.tile_axes):
-            raise ValueError(f"an axis in both tile_axes ({self.tile_axes!r}) and "
                              f"partition_axes ({self.partition_axes!r})")
         self.partition_rows = self.PARTITION_ROWS if partition_rows is None else partition_rows
         if (not isinstance(self.partition_rows, numbers.Integral)
@@ -528,17 +500,15 @@ class FlowSolver:
 
         # ---- line solves: plans, views and coefficient structs made once
         if z_transposed is None:
-            z_transposed = wp.get_device(dev).is_cuda and "z" not in self.tile_axes
-        # z-lines through shared memory are solved in place: no transposed copies
-        self.z_transposed = bool(z_transposed) and "z" not in self.tile_axes
+            z_transposed = wp.get_device(dev).is_cuda
+        self.z_transposed = bool(z_transposed)
         self.rhs_t = self.scratch_t = None
         if self.z_transposed:
             self.rhs_t, self.scratch_t = (zeros((nz, nx, ny), self.line_dtype)
                                           for _ in range(2))
         # the i of each z-line i*ny + j (the z sweeps' coefficients: no division per unknown)
         self.line_i = arr(np.repeat(np.arange(nx, dtype=np.int32), ny), wp.int32)
-        on_the_fly_ok = (not self.lane_width
-                         and "x" not in self.pcr_axes + self.partition_axes + self.tile_axes
+        on_the_fly_ok = (not self.lane_width and "x" not in self.pcr_axes + self.partition_axes
                          and self.line_dtype == wp.float64 and line_chunk != 0)
         if x_diagonals is None:
             x_diagonals = self.X_DIAGONALS
@@ -634,7 +604,6 @@ class FlowSolver:
                 continue
             pcr = "xyz"[axis] in self.pcr_axes
             part = "xyz"[axis] in self.partition_axes
-            tile = "xyz"[axis] in self.tile_axes
             if axis == 2 and self.z_transposed and not pcr:  # PCR reads z-lines coalesced
                 plan = (PartitionSolve((1, nz, nx * ny), lt, dev, self.partition_rows) if part
                         else plan_lines((nz, nx, ny), 0, lt, dev, chunk=self.line_chunk,
@@ -654,13 +623,11 @@ class FlowSolver:
                 chunk = chunk or LinePlan.GPU_CHUNK
             view_shape = line_view(self.rhs_l, axis).shape
             plan = (PCRSolve(view_shape, lt, dev) if pcr
-                    else TileLineSolve(view_shape, lt, dev, self.tile_lines) if tile
                     else PartitionSolve(view_shape, lt, dev, self.partition_rows) if part
                     else plan_lines(sh, axis, lt, dev, chunk=chunk,
                                     form_ahead=self.line_form_ahead))
             d, sc = (plan.view(line_view(q, axis)) for q in (self.rhs_l, self.scratch_l))
-            name = f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else " (partition)" if part
-                                              else " (tile)" if tile else "")
+            name = f"{'xyz'[axis]}-lines" + (" (PCR)" if pcr else " (partition)" if part else "")
             if axis == 0 and on_the_fly:
                 source, src = KS.x_sweep_source, KS.x_sweep_source(lt)[0]()
                 src.phi, src.g, src.co, src.ts = s.phi, g, co, self.scheme

@@ -17,8 +17,8 @@ default: partitioned sweeps where fewer than 8192 lines, the residual pass cappe
 registers), register caps of 64 to 96, L_xi formed from phi in the x-sweep,
 unchunked lines and chunks of 4 and 16, z-lines in place, the y/z rows formed ahead,
 parallel cyclic reduction, the partition method (a thread a segment of 4, 8 or 16
-rows), float32 lines, the residual march with one or two k-lanes a thread and lines
-solved through shared memory ("tile": z-lines in place; ``--forms`` picks some).
+rows), float32 lines and the residual march with one or two k-lanes a thread
+(``--forms`` picks some).
 ``--batch``: coupled steps of B members marched together (a stream a member on a GPU),
 us per case-step and per case-iteration.
 
@@ -135,9 +135,6 @@ def main():
                     "x-line; default: FlowSolver.LANE_MARCH)")
     ap.add_argument("--partition", default=None, help="FlowSolver.PARTITION_AXES for --batch "
                     "and --aeroelastic: axes ('', 'xyz', ...) or 'auto' (the default rule)")
-    ap.add_argument("--tile", default=None, help="FlowSolver.TILE_AXES for --batch and "
-                    "--aeroelastic: the sweeps solved through shared memory ('', 'z', ...) "
-                    "or 'auto' (the default rule)")
     ap.add_argument("--residual-registers", type=int, default=None, help="FlowSolver."
                     "RESIDUAL_MAX_REGISTERS for --batch and --aeroelastic (a register cap of "
                     "the fused residual pass on CUDA)")
@@ -151,8 +148,6 @@ def main():
         FlowSolver.LANE_MARCH = args.lane_march   # (the kernel table has its own forms)
     if args.partition is not None:
         FlowSolver.PARTITION_AXES = None if args.partition == "auto" else args.partition
-    if args.tile is not None:
-        FlowSolver.TILE_AXES = None if args.tile == "auto" else args.tile
     if args.residual_registers is not None:
         FlowSolver.RESIDUAL_MAX_REGISTERS = args.residual_registers
     init_warp()
@@ -222,17 +217,7 @@ def main():
                   ("residual regs 64", dict(residual_max_registers=64)),
                   ("residual regs 80", dict(residual_max_registers=80)),
                   ("residual regs 96", dict(residual_max_registers=96)),
-                  ("residual uncapped", dict(residual_max_registers=0)),
-                  # lines through shared memory (kernels/tridiag.TileLineSolve): z in place
-                  # without the transposes; the other sweeps as by default, or tiled too
-                  ("tile z", dict(tile_axes="z")),
-                  ("tile z 8", dict(tile_axes="z", tile_lines=8)),
-                  ("tile z 16", dict(tile_axes="z", tile_lines=16)),
-                  ("tile z 64", dict(tile_axes="z", tile_lines=64)),
-                  ("tile yz", dict(tile_axes="yz")),
-                  ("tile yz 16", dict(tile_axes="yz", tile_lines=16)),
-                  ("tile xyz", dict(tile_axes="xyz")),
-                  ("tile xyz 16", dict(tile_axes="xyz", tile_lines=16))])
+                  ("residual uncapped", dict(residual_max_registers=0))])
         if args.forms:
             wanted = [f.strip() for f in args.forms.split(",")]
             unknown = set(wanted) - {f for f, _ in forms}

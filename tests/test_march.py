@@ -273,12 +273,7 @@ def test_x_diagonals_on_the_fly_needs_the_point_residual_and_thomas_lines():
     (dict(march_rows=-1), "march_rows = -1"),
     (dict(march_rows=2.5), "march_rows = 2.5"),
     (dict(march_max_registers=300), "march_max_registers = 300"),
-    (dict(partition_axes="x", x_diagonals="on the fly", lane_march=False), "on the fly"),
-    (dict(tile_axes="zq"), "tile_axes: letters"),
-    (dict(tile_axes="z", pcr_axes="z"), "in both pcr_axes"),
-    (dict(tile_axes="y", partition_axes="y"), "in both tile_axes"),
-    (dict(tile_lines=0), "tile_lines = 0"),
-    (dict(tile_axes="x", x_diagonals="on the fly", lane_march=False), "on the fly")])
+    (dict(partition_axes="x", x_diagonals="on the fly", lane_march=False), "on the fly")])
 def test_line_and_register_options_are_checked(kw, message):
     """Each bad option gets one message naming it; the default rule partitions no sweep
     on the CPU."""
@@ -286,8 +281,7 @@ def test_line_and_register_options_are_checked(kw, message):
     grid = build_grid(case)
     with pytest.raises(ValueError, match=message):
         FlowSolver(case, grid, device="cpu", graphs=False, **kw)
-    default = FlowSolver(case, grid, device="cpu", graphs=False)
-    assert default.partition_axes == "" and default.tile_axes == ""
+    assert FlowSolver(case, grid, device="cpu", graphs=False).partition_axes == ""
 
 
 def test_x_diagonals_on_the_fly_on_the_cpu_with_its_vector_plans():

@@ -122,31 +122,6 @@ def test_partitioned_lines_match_dense_solve(device, dtype, axis, shape, rows):
     assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
 
 
-@pytest.mark.parametrize("dtype", [np.float64, np.float32])
-@pytest.mark.parametrize("axis", [0, 1, 2])
-@pytest.mark.parametrize("shape,lines", [((9, 7, 6), 32), ((1, 2, 3), 4), ((82, 3, 2), 1),
-                                         ((5, 33, 4), 3), ((17, 5, 40), 16), ((6, 7, 40), 5)])
-def test_tile_lines_match_dense_solve(device, dtype, axis, shape, lines):
-    """Lines through shared memory (TileLineSolve: a block's right sides loaded by one tile,
-    a thread a line's recurrence there): lines of 1 to 82 unknowns, even (padded) and odd
-    rows, blocks with more lines than the view has and a last block part-filled, in
-    place. The arithmetic is the thread-per-line kernel's: the same numbers to the bit on
-    the CPU."""
-    a, b, c, d = random_systems(shape, seed=50 + axis)
-    ref = dense_solution(a, b, c, d, axis)
-    wd = WARP_DTYPE[dtype]
-    arrays = [wp.array(q.astype(dtype), dtype=wd, device=device) for q in (a, b, c, d)]
-    plain = wp.zeros(shape, dtype=wd, device=device)
-    scratch = wp.zeros(shape, dtype=wd, device=device)
-    solve_lines(*arrays[:3], arrays[3], plain, scratch, axis, lanes=1, chunk=0)
-    solve_lines(*arrays, arrays[3], None, axis, method="tile", lines=lines)   # x is d
-    got = arrays[3].numpy()
-    err = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
-    assert err <= TOL[dtype], f"{device} axis {axis} {dtype.__name__}: rel err {err:.2e}"
-    if wp.get_device(device).is_cpu:
-        assert np.array_equal(got, plain.numpy())
-
-
 @pytest.mark.parametrize("axis", [0, 1, 2])
 @pytest.mark.parametrize("shape", [(6, 5, 7), (6, 5, 16)])  # scalar lanes; CPU vectors
 def test_in_place_solution(device, axis, shape):

@@ -279,15 +279,14 @@ def test_residual_matches_numpy_reference(solver, device, form):
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
 
 
-@pytest.mark.parametrize("lines", ["thomas", "pcr", "partition", "chunk ahead", "tile"])
+@pytest.mark.parametrize("lines", ["thomas", "pcr", "partition", "chunk ahead"])
 @pytest.mark.parametrize("axis", [1, 2])
 def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, lines):
     """The on-the-fly y/z sweep diagonals (metrics, theta_j, the wing cut) against
     dense NumPy solves of the matrices written out from the documented formulas; the
     lines solved by Thomas (a thread a line), by parallel cyclic reduction and by the
     partition method (segments of 5 rows: the cut's planes fall inside and on the
-    interfaces), by a thread a line with 4 rows formed and read ahead, and through
-    shared memory (7 lines a block: z-lines in place, blocks across i)."""
+    interfaces), and by a thread a line with 4 rows formed and read ahead."""
     s = solver
     if lines == "thomas" and s.partition_axes:   # (a GPU's default for few lines)
         s = FlowSolver(s.case, s.grid, device=device, partition_axes="")
@@ -297,9 +296,6 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, lines):
         s = FlowSolver(s.case, s.grid, device=device, partition_axes="xyz", partition_rows=5)
     elif lines == "chunk ahead":
         s = FlowSolver(s.case, s.grid, device=device, line_chunk=4, line_form_ahead=True,
-                       partition_axes="")
-    elif lines == "tile":
-        s = FlowSolver(s.case, s.grid, device=device, tile_axes="xyz", tile_lines=7,
                        partition_axes="")
     g = s.grid
     nx, ny, nz = s.shape
@@ -318,8 +314,6 @@ def test_y_and_z_sweeps_match_dense_solves(solver, device, axis, lines):
     elif lines == "partition":
         name = ("y-lines (partition)" if axis == 1 else
                 "z-lines (T, partition)" if s.z_transposed else "z-lines (partition)")
-    elif lines == "tile":
-        name = f"{'yz'[axis - 1]}-lines (tile)"
     dict(s.iteration_launches)[name]()
     got = s.rhs.numpy()
     coords = g.y if axis == 1 else g.z
@@ -451,16 +445,14 @@ def test_x_diagonals_match_numpy_reference(solver, device, form):
 @pytest.mark.parametrize("lines", [dict(pcr_axes="xyz"), dict(partition_axes="xyz"),
                                    dict(partition_axes="xyz", partition_rows=3),
                                    dict(partition_axes="xyz", z_transposed=True),
-                                   dict(partition_axes="xyz", z_transposed=False),
-                                   dict(tile_axes="xyz", partition_axes=""),
-                                   dict(tile_axes="z", tile_lines=5)],
+                                   dict(partition_axes="xyz", z_transposed=False)],
                          ids=["pcr", "partition 8", "partition 3", "partition z transposed",
-                              "partition z in place", "tile xyz", "tile z 5"])
+                              "partition z in place"])
 def test_line_methods_iterate_as_thomas(device, lines):
     """Forty iterations of the factored scheme with every sweep by parallel cyclic
-    reduction, by the partition method or through shared memory (tile), against the same
-    with Thomas lines: the same linear systems, so the same potential up to round-off
-    (transonic CASE: the EO switch live in L_xi's rows)."""
+    reduction, or by the partition method, against the same with Thomas lines: the same
+    linear systems, so the same potential up to round-off (transonic CASE: the EO switch
+    live in L_xi's rows)."""
     case = parse_case(CASE)
     grid = build_grid(case)
     out = []

@@ -62,8 +62,6 @@ __all__ = [
     "PCRSolve",
     "PartitionSolve",
     "make_partition_kernels",
-    "make_tile_line_solver",
-    "TileLineSolve",
     "plan_lines",
     "solve_lines",
     "transpose_last_to_first",
@@ -677,148 +675,6 @@ class PartitionSolve:
                 "a thread a segment")
 
 
-# ---------------------------------------------------------------- lines through shared memory
-def _odd(n: int) -> int:
-    return n if n % 2 else n + 1
-
-
-@functools.cache
-def make_tile_line_solver(dtype, n: int, lines: int, along: str = "outer",
-                          source=stored_source):
-    """Thomas kernel, a block ``lines`` lines: their right sides loaded into shared memory
-    by one coalesced tile load, each line's recurrence by one thread reading and writing
-    shared memory (c' kept there too), the solution stored by one tile store.
-
-    For lines whose rows are contiguous in memory (``along="outer"``: z-lines in place,
-    the view ``(n_lines, n, 1)``), which a thread a line reads uncoalesced: a block's lines
-    are one contiguous run of ``lines * n`` words, so the load and the store coalesce and
-    no transposed copy is made. ``along="inner"``: the lines of a view
-    ``(n_outer, n, n_inner)`` are ``lines`` consecutive inner indices (y-lines; x-lines).
-    The shared rows of an "outer" tile are padded to an odd length (a thread a row: no
-    bank conflicts). The arithmetic is :func:`make_line_solver`'s, in its order. Launch:
-    :meth:`TileLineSolve.launch`.
-    """
-    if along not in ("inner", "outer"):
-        raise ValueError(f"along must be 'inner' or 'outer', got {along!r}")
-    Struct, abc = source(dtype)
-    N, G = int(n), int(lines)
-    outer = along == "outer"
-    NP = _odd(N)
-    one = dtype(1.0)
-
-    def thomas_tile_outer(src: Struct, d: wp.array2d(dtype=dtype), x: wp.array2d(dtype=dtype)):
-        # d, x: (n_lines, n), a line a row of contiguous words
-        blk, lane = wp.tid()
-        o0 = blk * G
-        # (a tile past the last line reads zeros; those lines are not stored)
-        t = wp.tile_load(d, shape=(G, N), offset=(o0, 0))
-        buf = wp.tile_empty(shape=(G, NP), dtype=dtype, storage="shared")
-        wp.tile_assign(buf, t, offset=(0, 0))
-        cpt = wp.tile_empty(shape=(G, NP), dtype=dtype, storage="shared")
-        for g in range(lane, G, wp.block_dim()):
-            if o0 + g < d.shape[0]:
-                o = o0 + g
-                c_prev = dtype(0.0)
-                x_prev = dtype(0.0)
-                for m in range(N):
-                    a, b, c = abc(src, o, m, 0)
-                    if m == 0:
-                        rcp = one / b
-                        c_prev = c * rcp
-                        x_prev = buf[g, m] * rcp
-                    else:
-                        rcp = one / (b - a * c_prev)
-                        c_prev = c * rcp
-                        x_prev = (buf[g, m] - a * x_prev) * rcp
-                    cpt[g, m] = c_prev
-                    buf[g, m] = x_prev
-                for mm in range(N - 1):
-                    m = N - 2 - mm
-                    x_prev = buf[g, m] - cpt[g, m] * x_prev
-                    buf[g, m] = x_prev
-        wp.tile_store(x, wp.tile_view(buf, offset=(0, 0), shape=(G, N)), offset=(o0, 0))
-
-    def thomas_tile_inner(src: Struct, d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype)):
-        # d, x: (n_outer, n, n_inner), the lines consecutive inner indices
-        blk, lane = wp.tid()
-        per_outer = (d.shape[2] + G - 1) // G
-        o = blk // per_outer
-        r0 = (blk - o * per_outer) * G
-        t = wp.tile_reshape(wp.tile_load(d, shape=(1, N, G), offset=(o, 0, r0)), shape=(N, G))
-        buf = wp.tile_empty(shape=(N, G), dtype=dtype, storage="shared")
-        wp.tile_assign(buf, t, offset=(0, 0))
-        cpt = wp.tile_empty(shape=(N, G), dtype=dtype, storage="shared")
-        for g in range(lane, G, wp.block_dim()):
-            if r0 + g < d.shape[2]:
-                r = r0 + g
-                c_prev = dtype(0.0)
-                x_prev = dtype(0.0)
-                for m in range(N):
-                    a, b, c = abc(src, o, m, r)
-                    if m == 0:
-                        rcp = one / b
-                        c_prev = c * rcp
-                        x_prev = buf[m, g] * rcp
-                    else:
-                        rcp = one / (b - a * c_prev)
-                        c_prev = c * rcp
-                        x_prev = (buf[m, g] - a * x_prev) * rcp
-                    cpt[m, g] = c_prev
-                    buf[m, g] = x_prev
-                for mm in range(N - 1):
-                    m = N - 2 - mm
-                    x_prev = buf[m, g] - cpt[m, g] * x_prev
-                    buf[m, g] = x_prev
-        wp.tile_store(x, wp.tile_reshape(buf, shape=(1, N, G)), offset=(o, 0, r0))
-
-    thomas_tile = thomas_tile_outer if outer else thomas_tile_inner
-    name = f"thomas_tile_{abc.key}_{dtype.__name__}_n{N}_g{G}_{along}"
-    return wp.kernel(thomas_tile, name=name, module="unique", module_options=_MODULE_OPTIONS)
-
-
-class TileLineSolve:
-    """Lines solved through shared memory (:func:`make_tile_line_solver`), ``lines`` lines
-    a block of ``block_dim`` threads (one on the CPU, which does the same arithmetic).
-    :meth:`launch` takes :meth:`LinePlan.launch`'s arguments (``scratch`` unused: c' lives
-    in shared memory); ``x`` may be ``d`` (a block reads its lines whole before it writes).
-    A line's rows and c' take ``16 n`` bytes of shared memory: ``lines`` is capped so a
-    block fits ``SHARED_BYTES``."""
-
-    kind = "tile"
-    SHARED_BYTES = 96 * 1024
-
-    def __init__(self, view_shape, dtype, device, lines: int = 32, block_dim: int | None = None):
-        self.view_shape = tuple(view_shape)
-        self.dtype, self.device = dtype, wp.get_device(device)
-        self.width, self.block, self.lane_type = 1, None, dtype
-        n_outer, n, n_inner = self.view_shape
-        self.along = "outer" if n_inner == 1 else "inner"
-        if not isinstance(lines, (int, np.integer)) or isinstance(lines, bool) or lines < 1:
-            raise ValueError(f"lines (lines a block) must be an int >= 1, got {lines!r}")
-        row_bytes = 2 * _odd(n) * wp.types.type_size_in_bytes(dtype)
-        self.lines = int(max(1, min(lines, self.SHARED_BYTES // row_bytes)))
-        self.block_dim = (block_dim or self.lines) if self.device.is_cuda else 1
-        n_lines = n_outer if self.along == "outer" else n_inner
-        groups = -(-n_lines // self.lines)
-        self.blocks = groups if self.along == "outer" else n_outer * groups
-
-    def view(self, line_view_array):
-        """The array form the kernel takes: "outer" lines as (n_lines, n)."""
-        if self.along == "outer":
-            return line_view_array.reshape(self.view_shape[:2])
-        return line_view_array
-
-    def launch(self, src, d, x, scratch=None, source=stored_source) -> None:
-        kernel = make_tile_line_solver(self.dtype, self.view_shape[1], self.lines, self.along,
-                                       source)
-        wp.launch_tiled(kernel, dim=[self.blocks], inputs=[src, d, x],
-                        block_dim=self.block_dim, device=self.device)
-
-    def describe(self) -> str:
-        return (f"{self.lines} lines a block through shared memory, "
-                f"{self.block_dim} threads a block")
-
-
 # ---------------------------------------------------------------- plans
 class LinePlan:
     """How the lines of a line view are solved on a device (chosen once, reused).
@@ -924,27 +780,16 @@ def _transposed_buffers(shape, dtype, device):
 
 
 def solve_lines(a, b, c, d, x, scratch, axis: int, lanes: int | None = None,
-                method: str = "thomas", chunk: int | None = None, rows: int = 8,
-                lines: int = 32):
+                method: str = "thomas", chunk: int | None = None, rows: int = 8):
     """Solve every line along ``axis`` of the 3-D fields (stored diagonals).
 
     ``x`` may be ``d``. All arrays share shape, dtype and device. ``lanes``
     forces that many scalar lanes per thread in place (default: the device's
     plan); ``chunk`` the rows a thread reads ahead (:class:`LinePlan`). On CUDA, z-lines
     (axis 2) are solved on transposed copies as axis-0 lines, so every access is
-    coalesced (buffers kept between calls). ``method``: "thomas", "pcr", "partition"
-    (``rows`` a segment) or "tile" (:class:`TileLineSolve`, ``lines`` a block; in place
-    on every axis).
+    coalesced (buffers kept between calls).
     Convenience for tests and benchmarks; a solver keeps its plan and views.
     """
-    if method not in ("thomas", "pcr", "partition", "tile"):
-        raise ValueError(f"method {method!r}: 'thomas', 'pcr', 'partition' or 'tile'")
-    if method == "tile":
-        views = [line_view(q, axis) for q in (a, b, c, d, x)]
-        solve = TileLineSolve(views[3].shape, d.dtype, d.device, lines=lines)
-        solve.launch(stored_diagonals(*views[:3], d.dtype), solve.view(views[3]),
-                     solve.view(views[4]))
-        return
     if axis == 2 and d.device.is_cuda and lanes is None:
         ta, tb, tc, td, tx, ts = _transposed_buffers(d.shape, d.dtype, d.device)
         for src, dst in ((a, ta), (b, tb), (c, tc), (d, td)):
