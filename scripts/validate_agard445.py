@@ -521,12 +521,13 @@ def boundary(lines, args):
                      f"| {bracket(r)} "
                      f"| {r['responses']} ({r.get('kept_points', '-')}) | {r['seconds']:.0f} | "
                      f"{short_device(r)}, {r.get('aerowarp', '0.1.0')} |")
-    lines += ["", "The wide brackets come from the refinement the GPU searches used: it "
-              "interpolated between the bracket's ends, kept the far unstable end where the "
-              "damping drops steeply, and crept toward the crossing. The search now takes the "
-              "stable side's secant (docs/aeroelastic.md, 'The flutter point'); the M 0.954 "
-              "file-mode search was rerun with it on the CPU. In a wide bracket the crossing "
-              "lies most likely near its stable end."]
+    if any(r.get("aerowarp", "0.1.0").startswith("0.1.") and "H100" in r["device"]
+           for r in rows):
+        lines += ["", "The wide brackets come from the refinement the GPU searches used: it "
+                  "interpolated between the bracket's ends, kept the far unstable end where "
+                  "the damping drops steeply, and crept toward the crossing. The search now "
+                  "takes the stable side's secant (docs/aeroelastic.md, 'The flutter point'). "
+                  "In a wide bracket the crossing lies most likely near its stable end."]
     for r in rows:
         if r.get("note"):
             lines += ["", f"M {r['mach']:g}, {r['model']} modes: {r['note']}."]
@@ -546,11 +547,30 @@ def boundary(lines, args):
                          f"| {100 * (r['speed_index'] / b['speed_index'] - 1):+.2f} % | "
                          f"{r['frequency_ratio']:.4f} | {b['frequency_ratio']:.4f} | "
                          f"{r['seconds']:.0f} | {r.get('aerowarp', '0.1.0')} |")
-    if any(r["mach"] > 1.0 and r["speed_index"] for r in rows):
-        lines += ["", "Above M 1 the speed index is 29 to 43 % above the experiment with either "
-                  "model (the plate modes' M 1.141 point lies in its wide bracket, at least "
-                  "+39 %). docs/aeroelastic.md ('AGARD 445.6') says what was checked, and why "
-                  "the inviscid model is the likeliest cause."]
+    earlier = sorted((r for r in res.values() if r["study"] == "case, 0.1.1"),
+                     key=lambda r: (r["model"], r["mach"]))
+    if earlier:
+        lines += ["", "The same searches by release 0.1.1 (kept in the results file; their "
+                  "device in the row, the brackets wide where a GPU search refined by the "
+                  "old interpolation) against the rows above:", "",
+                  "| Mach | modes | V_I, 0.1.1 | above | change | omega_f/omega_a, 0.1.1 | "
+                  "above | bracket, 0.1.1 | device |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in earlier:
+            b = base.get((r["model"], r["mach"]))
+            if b is None or b["speed_index"] is None or r["speed_index"] is None:
+                continue
+            lines.append(f"| {r['mach']:g} | {r['model']} | {r['speed_index']:.4f} | "
+                         f"{b['speed_index']:.4f} | "
+                         f"{100 * (b['speed_index'] / r['speed_index'] - 1):+.2f} % | "
+                         f"{r['frequency_ratio']:.4f} | {b['frequency_ratio']:.4f} | "
+                         f"{bracket(r)} | {short_device(r)} |")
+    above = [100 * (r["speed_index"] / MEASURED[r["mach"]][0] - 1) for r in rows
+             if r["mach"] > 1.0 and r["speed_index"]]
+    if above:
+        lines += ["", f"Above M 1 the speed index is {min(above):.0f} to {max(above):.0f} % "
+                  "above the experiment with either model. docs/aeroelastic.md ('AGARD "
+                  "445.6') says what was checked, and why the inviscid model is the likeliest "
+                  "cause."]
     missing = [m for m in sorted(MEASURED) if not any(r["mach"] == m for r in rows)]
     if missing:
         lines += ["", "No search yet at M " + ", ".join(f"{m:g}" for m in missing) +
