@@ -474,6 +474,28 @@ def bracket(row) -> str:
     return f"{lo[-1]:.4f} - {hi[0]:.4f}" if lo and hi else ""
 
 
+def earlier_table(earlier, base, title: str) -> list:
+    """Lines of a table of earlier searches against the current rows ``base`` ((model,
+    mach) -> row); 'change': the current V_I against the earlier one. Empty if none."""
+    pairs = [(r, base.get((r["model"], r["mach"]))) for r in
+             sorted(earlier, key=lambda r: (r["model"], r["mach"]))]
+    pairs = [(r, b) for r, b in pairs if b is not None and b["speed_index"] is not None
+             and r["speed_index"] is not None]
+    if not pairs:
+        return []
+    out = ["", f"{title}:", "",
+           "| Mach | modes | V_I, earlier | above | change | omega_f/omega_a, earlier | above "
+           "| bracket, earlier | seconds, earlier | device, release |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for r, b in pairs:
+        out.append(f"| {r['mach']:g} | {r['model']} | {r['speed_index']:.4f} | "
+                   f"{b['speed_index']:.4f} | "
+                   f"{100 * (b['speed_index'] / r['speed_index'] - 1):+.2f} % | "
+                   f"{r['frequency_ratio']:.4f} | {b['frequency_ratio']:.4f} | {bracket(r)} | "
+                   f"{r['seconds']:.0f} | {short_device(r)}, {r.get('aerowarp', '0.1.0')} |")
+    return out
+
+
 def boundary(lines, args):
     machs = args.machs or sorted(MEASURED)
     if not args.report_only:
@@ -521,49 +543,21 @@ def boundary(lines, args):
                      f"| {bracket(r)} "
                      f"| {r['responses']} ({r.get('kept_points', '-')}) | {r['seconds']:.0f} | "
                      f"{short_device(r)}, {r.get('aerowarp', '0.1.0')} |")
-    if any(r.get("aerowarp", "0.1.0").startswith("0.1.") and "H100" in r["device"]
-           for r in rows):
-        lines += ["", "The wide brackets come from the refinement the GPU searches used: it "
-                  "interpolated between the bracket's ends, kept the far unstable end where "
-                  "the damping drops steeply, and crept toward the crossing. The search now "
-                  "takes the stable side's secant (docs/aeroelastic.md, 'The flutter point'). "
-                  "In a wide bracket the crossing lies most likely near its stable end."]
     for r in rows:
         if r.get("note"):
             lines += ["", f"M {r['mach']:g}, {r['model']} modes: {r['note']}."]
-    cpu = sorted((r for r in res.values() if r["study"] == "case on the CPU"),
-                 key=lambda r: r["mach"])
     base = {(r["model"], r["mach"]): r for r in rows}
-    if cpu:
-        lines += ["", "The same searches on the 2-core CPU (earlier runs; their release and "
-                  "bracket in the row) against the rows above:", "",
-                  "| Mach | V_I, CPU | above | change | omega_f/omega_a, CPU | above | "
-                  "seconds, CPU | release |", "|---|---|---|---|---|---|---|---|"]
-        for r in cpu:
-            b = base.get((r["model"], r["mach"]))
-            if b is None or b["speed_index"] is None or r["speed_index"] is None:
-                continue
-            lines.append(f"| {r['mach']:g} | {r['speed_index']:.4f} | {b['speed_index']:.4f} "
-                         f"| {100 * (r['speed_index'] / b['speed_index'] - 1):+.2f} % | "
-                         f"{r['frequency_ratio']:.4f} | {b['frequency_ratio']:.4f} | "
-                         f"{r['seconds']:.0f} | {r.get('aerowarp', '0.1.0')} |")
-    earlier = sorted((r for r in res.values() if r["study"] == "case, 0.1.1"),
-                     key=lambda r: (r["model"], r["mach"]))
-    if earlier:
-        lines += ["", "The same searches by release 0.1.1 (kept in the results file; their "
-                  "device in the row, the brackets wide where a GPU search refined by the "
-                  "old interpolation) against the rows above:", "",
-                  "| Mach | modes | V_I, 0.1.1 | above | change | omega_f/omega_a, 0.1.1 | "
-                  "above | bracket, 0.1.1 | device |", "|---|---|---|---|---|---|---|---|---|"]
-        for r in earlier:
-            b = base.get((r["model"], r["mach"]))
-            if b is None or b["speed_index"] is None or r["speed_index"] is None:
-                continue
-            lines.append(f"| {r['mach']:g} | {r['model']} | {r['speed_index']:.4f} | "
-                         f"{b['speed_index']:.4f} | "
-                         f"{100 * (b['speed_index'] / r['speed_index'] - 1):+.2f} % | "
-                         f"{r['frequency_ratio']:.4f} | {b['frequency_ratio']:.4f} | "
-                         f"{bracket(r)} | {short_device(r)} |")
+    lines += earlier_table(
+        [r for r in res.values() if r["study"] == "case on the CPU"], base,
+        "The same searches on the 2-core CPU (earlier runs; their release in the row) "
+        "against the rows above")
+    lines += earlier_table(
+        [r for r in res.values() if r["study"] == "case, 0.1.1"], base,
+        "The same searches by release 0.1.1 (kept in the results file). Its wide brackets "
+        "come from the refinement its GPU searches used: it interpolated between the "
+        "bracket's ends, kept the far unstable end where the damping drops steeply, and "
+        "crept toward the crossing; the search now takes the stable side's secant "
+        "(docs/aeroelastic.md, 'The flutter point')")
     above = [100 * (r["speed_index"] / MEASURED[r["mach"]][0] - 1) for r in rows
              if r["mach"] > 1.0 and r["speed_index"]]
     if above:
@@ -629,34 +623,45 @@ def convergence(lines, args):
               "mode 1 (1221 steps), sub-iteration tolerance 1e-3 (file modes). Each row "
               "changes one setting.", "",
               "| Mach | setting | V_I | change | omega_f/omega_a | change | responses | seconds "
-              "| device |",
+              "| device, release |",
               "|---|---|---|---|---|---|---|---|---|"]
     for m in (0.901, 0.960):
-        b = res.get(f"file|{m:g}|case")
-        if b is None:
+        current = res.get(f"file|{m:g}|case")
+        if current is None:
             continue
-        lines.append(f"| {m:g} | the case | {b['speed_index']:.4f} | | "
-                     f"{b['frequency_ratio']:.4f} | | {b['responses']} | {b['seconds']:.0f} | "
-                     f"{b['device']} |")
-        for study in STUDIES:
-            r = res.get(f"file|{m:g}|{study}")
-            if r is None:
-                continue
+        found = {s_: res[f"file|{m:g}|{s_}"] for s_ in STUDIES if f"file|{m:g}|{s_}" in res}
+
+        def case_of(release):
+            """The case as run by ``release`` (a study is measured against its own code)."""
+            if current.get("aerowarp", "0.1.0") == release:
+                return current
+            return res.get(f"file|{m:g}|case, {release}", current)
+        releases = [r.get("aerowarp", "0.1.0") for r in found.values() if not r.get("baseline")]
+        shown = case_of(max(set(releases), key=releases.count)) if releases else current
+        lines.append(f"| {m:g} | the case | {shown['speed_index']:.4f} | | "
+                     f"{shown['frequency_ratio']:.4f} | | {shown['responses']} | "
+                     f"{shown['seconds']:.0f} | {shown['device']}, "
+                     f"{shown.get('aerowarp', '0.1.0')} |")
+        for study, r in found.items():
             b = res.get(r.get("baseline"))   # a row run beside another baseline
             if b is not None and b["speed_index"] is not None:
                 study = f"{study} (against {b['device']}, {b.get('aerowarp', '0.1.0')}: " \
                         f"V_I {b['speed_index']:.4f})"
             else:
-                b = res[f"file|{m:g}|case"]
+                b = case_of(r.get("aerowarp", "0.1.0"))
+                if b is not shown:
+                    study = f"{study} (against the case by {b.get('aerowarp', '0.1.0')}: " \
+                            f"V_I {b['speed_index']:.4f})"
+            tail = f"{r['device']}, {r.get('aerowarp', '0.1.0')}"
             if r["speed_index"] is None or b["speed_index"] is None:
                 lines.append(f"| {m:g} | {study} | none | | | | {r['responses']} | "
-                             f"{r['seconds']:.0f} | {r['device']} |")
+                             f"{r['seconds']:.0f} | {tail} |")
                 continue
             lines.append(f"| {m:g} | {study} | {r['speed_index']:.4f} | "
                          f"{100 * (r['speed_index'] / b['speed_index'] - 1):+.2f} % | "
                          f"{r['frequency_ratio']:.4f} | "
                          f"{100 * (r['frequency_ratio'] / b['frequency_ratio'] - 1):+.2f} % | "
-                         f"{r['responses']} | {r['seconds']:.0f} | {r['device']} |")
+                         f"{r['responses']} | {r['seconds']:.0f} | {tail} |")
     lines.append("")
 
 
