@@ -33,6 +33,7 @@ import numpy as np
 import warp as wp
 
 from . import loads as L
+from .anderson import AndersonMixing
 from .device import init_warp, resolve_device
 from .flow import tsp_coefficients
 from .kernels import body as KB
@@ -78,6 +79,7 @@ class SteadyResult:
     residual: list = field(default_factory=list)      # (iteration, max |R|)
     circulation: list = field(default_factory=list)   # (iteration, Gamma_TE at mid-span station)
     theta_max: list = field(default_factory=list)     # adaptive march: (check, theta_max) changes
+    mixed: int = 0                                     # adaptive march: blocks started mixed
 
 
 @dataclass(frozen=True)
@@ -182,6 +184,7 @@ class _MarchControl:
     def _write(self):
         s = self.s
         self.grace = s.MARCH_GRACE   # a new sequence starts with a transient: not a stall
+        self.changed = True          # another map: the mixing's history no longer holds
         self.s._write_scheme(STEADY, 1.0, self.alpha, s.adi_parameters(
             s.MARCH_COUNT, (s.march_theta_min, self.theta)))
 
@@ -196,7 +199,8 @@ class _MarchControl:
             self.best, self.stall = r, 0
             self.good.assign(s.state)
             self.streak += 1
-            if self.streak >= s.MARCH_GROW_AFTER and self.theta * 2.0 <= self.ceiling:
+            if (s.MARCH_GROW_AFTER and self.streak >= s.MARCH_GROW_AFTER
+                    and self.theta * 2.0 <= self.ceiling):
                 self.theta *= 2.0
                 self.streak = 0
                 self.history.append((self.checks, self.theta))
@@ -331,25 +335,29 @@ class FlowSolver:
     STEADY_COUNT = 6
     STEADY_ALPHA_H = 0.5  # alpha_p times the finest x spacing (dimensionless)
     # The adaptive steady march (the default of :meth:`steady`): a geometric sequence of
-    # MARCH_COUNT values from march_theta_min up to theta_max, where theta_max starts at
-    # MARCH_THETA_START, doubles after MARCH_GROW_AFTER checks that each set a new lowest
-    # max |R|, up to MARCH_THETA_MAX, and is cut by MARCH_CUT (the state put back to the
-    # lowest-residual one) when max |R| rises MARCH_RISE times above that lowest or sets no
-    # new lowest for MARCH_PATIENCE checks (the MARCH_GRACE checks after each change of
-    # the sequence not counted). Why: on the 10-chord grids the slowest error
-    # is the far field's smooth one, which only a theta of thousands removes in a few
-    # hundred iterations (max |R| 3e-4 after 900 iterations at theta <= 10, 1e-8 after
-    # 510 at theta <= 3000, AR 5 wing at M 0.875); but the stable theta is not known in
-    # advance (tapered wings: 3 to 30 with 0.5.0's sweep order, thousands with z-x-y; the
-    # fighter's root beside the body still 1 to 5), so no fixed sequence fits every grid
-    # (docs/flow-solver.md, "Steady convergence", "Sweep order").
+    # MARCH_COUNT values from march_theta_min up to theta_max, each block of
+    # MARCH_CHECK_EVERY iterations started from the Anderson mixture of the last
+    # MARCH_ANDERSON + 1 blocks (:mod:`aerowarp.anderson`), theta_max at MARCH_THETA_START
+    # (with MARCH_GROW_AFTER > 0 doubled after that many checks that each set a new lowest
+    # max |R|, up to MARCH_THETA_MAX) and cut by MARCH_CUT (the state put back to the
+    # lowest-residual one, the mixing's history dropped) when max |R| rises MARCH_RISE
+    # times above that lowest or sets no new lowest for MARCH_PATIENCE checks (the
+    # MARCH_GRACE checks after each change of the sequence not counted). Why: the slow
+    # error of the plain iteration on swept, tapered grids is a handful of modes that
+    # decay at 0.99 an iteration or grow slowly at large theta (on the sheared grid a
+    # mode uniform along the physical span sees E phi_xx, small near M 1, while L_xi
+    # carries xi_y^2 phi_xi_xi); mixing removes them as GMRES would, and a moderate
+    # fixed theta_max leaves fewer of them (0.6.1 grew theta_max from 10 and took 1720 to
+    # 2820 iterations on AGARD 445.6 and the fighter; mixed at theta_max 160, 350 to 470;
+    # docs/flow-solver.md, "Anderson mixing").
     MARCH_THETA_LOW = 2.5   # theta_min times the largest stiffness of the finest cells
-    MARCH_THETA_START = 10.0
+    MARCH_THETA_START = 160.0
     MARCH_THETA_MAX = 1e4
     MARCH_THETA_MIN = 0.3
     MARCH_COUNT = 5
     MARCH_ALPHA_H = 0.02
-    MARCH_GROW_AFTER = 3     # 2: AGARD 445.6 at M 0.96 took 3940 iterations, 3: 2040
+    MARCH_GROW_AFTER = 0     # never grown (0.6.1: 3, from theta_max 10)
+    MARCH_ANDERSON = 8       # blocks mixed (0: none, the march of 0.6.1)
     MARCH_RISE = 30.0
     MARCH_PATIENCE = 12
     MARCH_GRACE = 3
@@ -1055,6 +1063,11 @@ class FlowSolver:
             alpha_pseudo = (self.steady_alpha * self.MARCH_ALPHA_H / self.STEADY_ALPHA_H
                             if alpha_pseudo is None else alpha_pseudo)
             ctl = _MarchControl(self, alpha_pseudo)
+            mix = self._steady_mixing()
+            if mix is not None:
+                mix.reset()
+                mixes_before = mix.mixes
+                ctl.changed = False
         else:
             alpha_pseudo = self.steady_alpha if alpha_pseudo is None else alpha_pseudo
             self._write_scheme(STEADY, 1.0, alpha_pseudo, np.asarray(parameters))
@@ -1084,6 +1097,12 @@ class FlowSolver:
                 if r < tolerance:
                     out.converged = True
                     break
+                if adaptive and mix is not None and not done:
+                    if ctl.changed:   # another sequence, or the state put back
+                        mix.reset()
+                        ctl.changed = False
+                    else:
+                        mix.update()   # the next block starts from the mixed state
             if adaptive and not out.converged and ctl.best < r:
                 ctl.restore()   # end on the lowest-residual state met (the record says so)
                 out.residual[-1] = (it, ctl.best)
@@ -1091,11 +1110,24 @@ class FlowSolver:
             out.iterations = it
             if adaptive:
                 out.theta_max = ctl.history
+                out.mixed = 0 if mix is None else mix.mixes - mixes_before
             return out
         finally:
             self.start_from_rest()
             if self.time_step is not None:  # back to the unsteady scheme
                 self.set_time_step(**vars(self.time_step))
+
+    def _steady_mixing(self):
+        """The steady march's :class:`~aerowarp.anderson.AndersonMixing` of phi, Gamma and
+        Gamma_TE (allocated at the first march; None when MARCH_ANDERSON is 0)."""
+        depth = self.MARCH_ANDERSON
+        if not depth:
+            return None
+        mix = getattr(self, "_mixing", None)
+        if mix is None or mix.depth != depth:
+            s = self.state
+            mix = self._mixing = AndersonMixing([s.phi, s.gam, s.gam_te], depth, self.device)
+        return mix
 
     def iterate_block(self, n: int) -> None:
         """``n`` steady iterations between two checks (a replayed graph when enabled)."""

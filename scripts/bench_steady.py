@@ -11,10 +11,12 @@ same run; the converged CL and CM beside each, the loads the march is for.
 ``--before zyx``: "before" is the adaptive march as in 0.5.0 (sweep order z, y, x, the
 downstream condition lagged) instead of the fixed sequence; ``--before lagged``: as in
 0.5.1 (z, x, y; the downstream condition imposed after each iteration only, an identity
-row in the x-sweep). "after" takes FlowSolver's defaults (z, x, y; the condition a row).
+row in the x-sweep); ``--before unmixed``: as in 0.6.1 (theta_max grown from 10, no
+Anderson mixing). "after" takes FlowSolver's defaults (z, x, y; the condition a row;
+blocks mixed, theta_max 160).
 
     python scripts/bench_steady.py [--cases a.toml,b.toml] [--device cpu] [--cap 6000]
-                                   [--before fixed|zyx|lagged]
+                                   [--before fixed|zyx|lagged|unmixed]
 
 Cost: about ten minutes on the 2-core CPU (the "before" runs take most of it).
 """
@@ -35,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = ["rectangular_wing_ar5.toml", "agard445_6.toml", "rectangular_wing_body_modes.toml",
          "rectangular_wing_alone_pitch.toml", "rectangular_wing_cylinder_pitch.toml",
          "paper/rae_wing_body.toml", "paper/rectangular_wing_body.toml",
-         "paper/fighter_wing_body.toml"]
+         "paper/fighter_wing_body.toml", "agard445_6/mach_0954.toml", "agard445_6/mach_0960.toml"]
 
 
 def march(case, grid, device, fixed: bool, cap: int, **settings):
@@ -59,9 +61,13 @@ def march(case, grid, device, fixed: bool, cap: int, **settings):
 # --before: (what it is, the FlowSolver settings it takes)
 BEFORE = {"fixed": ("the fixed sequence", {}),
           "zyx": ("the adaptive march with z-y-x sweeps (0.5.0)",
-                  {"SWEEP_ORDER": (2, 1, 0), "DOWNSTREAM_ROW": "lagged"}),
+                  {"SWEEP_ORDER": (2, 1, 0), "DOWNSTREAM_ROW": "lagged", "MARCH_ANDERSON": 0,
+                   "MARCH_THETA_START": 10.0, "MARCH_GROW_AFTER": 3}),
           "lagged": ("the adaptive march with the downstream condition lagged (0.5.1)",
-                     {"DOWNSTREAM_ROW": "lagged"})}
+                     {"DOWNSTREAM_ROW": "lagged", "MARCH_ANDERSON": 0,
+                      "MARCH_THETA_START": 10.0, "MARCH_GROW_AFTER": 3}),
+          "unmixed": ("the adaptive march of 0.6.1 (no mixing, theta_max grown from 10)",
+                      {"MARCH_ANDERSON": 0, "MARCH_THETA_START": 10.0, "MARCH_GROW_AFTER": 3})}
 
 
 def cell(m):
@@ -76,8 +82,8 @@ def main():
     ap.add_argument("--cap", type=int, default=6000, help="most iterations of a march")
     ap.add_argument("--before", choices=tuple(BEFORE), default="fixed",
                     help="the 'before' march: the fixed sequence; the adaptive march with "
-                    "the z-y-x sweep order of 0.5.0; or with 0.5.1's lagged downstream "
-                    "condition")
+                    "the z-y-x sweep order of 0.5.0; with 0.5.1's lagged downstream "
+                    "condition; or 0.6.1's (grown theta_max, no Anderson mixing)")
     args = ap.parse_args()
     init_warp()
     before = BEFORE[args.before][0]

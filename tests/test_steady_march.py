@@ -5,7 +5,9 @@ Both solve the same discrete equation R = 0, so the fixed pseudo-time sequence (
 must reach the same phi (to the level its tolerance leaves) and CL, faster where the
 far field's smooth error is what limits the fixed sequence (an untapered wing), and
 must put the state back and cut theta when a theta is too large for the grid (the
-shipped RAE wing-body, tapered and swept, on a coarser grid, started at theta_max 1e3).
+shipped RAE wing-body, tapered and swept, on a coarser grid, started at theta_max 1e3
+with 0.5.0's sweep order). Anderson mixing of its blocks is compared with 0.6.1's march
+without it.
 The low end of the sequence (march_theta_min, from the finest cells) is what lets the
 slender body alone converge in tests/test_body_flow.py (at 1e-3 it crept to max |R| 0.18
 in 4000 iterations).
@@ -54,8 +56,9 @@ def rae_coarse():
 TOLERANCE = 1e-9
 
 
-def march(case, grid, fixed=False, theta_start=None, order=FlowSolver.SWEEP_ORDER):
-    s = type("Solver", (FlowSolver,), {"SWEEP_ORDER": order})(case, grid)
+def march(case, grid, fixed=False, theta_start=None, order=FlowSolver.SWEEP_ORDER, **settings):
+    """One march; ``settings``: FlowSolver class attributes (MARCH_*) changed for it."""
+    s = type("Solver", (FlowSolver,), {"SWEEP_ORDER": order, **settings})(case, grid)
     if theta_start is not None:
         s.MARCH_THETA_START = theta_start
     r = s.steady(max_iterations=8000, tolerance=TOLERANCE,
@@ -76,32 +79,36 @@ def fixed_reference(case, grid):
         _FIXED[id(case)] = march(case, grid, fixed=True)
     return _FIXED[id(case)]
 
-# (name, case, theta_max to start from, sweep order, most adaptive/fixed iterations,
-#  phi tolerance, whether the start is too large)
+# 0.6.1's march: no Anderson mixing, theta_max grown from 10 (doubled after 3 good checks)
+UNMIXED = dict(MARCH_ANDERSON=0, MARCH_THETA_START=10.0, MARCH_GROW_AFTER=3)
+
+# (name, case, theta_max to start from, sweep order, FlowSolver settings, most
+#  adaptive/fixed iterations, phi tolerance, whether the start is too large)
 CASES = [
-    # untapered AR 5, M 0.875, a shock: fixed 3970 iterations, adaptive 550 (far-field mode)
-    ("rectangular transonic", ar5_coarse(), None, ZXY, 0.25, 1e-6, False),
-    # the RAE wing-body (tapered, swept) from theta_max 1e3: stable with the z-x-y sweeps,
-    # doubled to 8000, where the downstream condition solved in the x-sweep (0.5.2) has it
-    # cut once to 2000 (fixed 940 iterations, adaptive 840; with the condition lagged,
-    # never cut: 1150 and 1040)
-    ("rae wing-body from 1e3", RAE, 1e3, ZXY, 1.0, 1e-6, False),
+    # untapered AR 5, M 0.875, a shock: fixed 3480 iterations, mixed 150 (0.6.1's 350)
+    ("rectangular transonic", ar5_coarse(), None, ZXY, {}, 0.1, 1e-6, False),
+    # the RAE wing-body (tapered, swept): fixed 940, mixed 250
+    ("rae wing-body", RAE, None, ZXY, {}, 0.5, 1e-6, False),
+    # from theta_max 1e3: stable with the z-x-y sweeps, never cut (280)
+    ("rae wing-body from 1e3", RAE, 1e3, ZXY, {}, 0.5, 1e-6, False),
     # the same with 0.5.0's z-y-x sweeps, where theta 1e3 diverges at once on this grid:
-    # the march must put the state back and cut theta (to 8-31: 1230 iterations; the
-    # recovery costs at most as much again as the fixed sequence)
-    ("rae from 1e3, z-y-x sweeps", RAE, 1e3, ZYX, 2.0, 1e-6, True),
+    # the march must put the state back and cut theta (to 16 in three cuts: 340)
+    ("rae from 1e3, z-y-x sweeps", RAE, 1e3, ZYX, {}, 1.0, 1e-6, True),
+    # 0.6.1's march (690: theta_max raised to 5120; with the downstream condition of
+    # 0.5.2 it was cut once to 2000 when started at 1e3)
+    ("rae wing-body, unmixed", RAE, None, ZXY, UNMIXED, 1.0, 1e-6, False),
 ]
 
 
-@pytest.mark.parametrize("name, case, theta_start, order, ratio, tol, too_large", CASES,
-                         ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("name, case, theta_start, order, settings, ratio, tol, too_large",
+                         CASES, ids=[c[0] for c in CASES])
 def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_start, order,
-                                                            ratio, tol, too_large):
+                                                            settings, ratio, tol, too_large):
     grid = build_grid(case)
     ref, phi_ref, cl_ref = fixed_reference(case, grid)
-    got, phi, cl = march(case, grid, theta_start=theta_start, order=order)
+    got, phi, cl = march(case, grid, theta_start=theta_start, order=order, **settings)
     print(f"{name}: fixed {ref.iterations} iterations, adaptive {got.iterations}, "
-          f"theta_max {got.theta_max}")
+          f"theta_max {got.theta_max}, {got.mixed} blocks mixed")
     scale = np.abs(phi_ref).max()
     assert np.abs(phi - phi_ref).max() < tol * scale
     assert abs(cl - cl_ref) < 1e-6 * max(abs(cl_ref), 1e-3)
@@ -111,8 +118,23 @@ def test_adaptive_march_reaches_the_fixed_sequence_solution(name, case, theta_st
     if too_large:   # cut at least twice, put back
         assert cuts >= 2
         assert max(thetas[1:]) < theta_start
-    elif theta_start is not None:   # a stable start is raised, never cut below itself
-        assert min(thetas) >= theta_start and max(thetas) > theta_start
+    elif settings.get("MARCH_GROW_AFTER"):   # a stable start is raised
+        assert max(thetas) > thetas[0]
+    else:   # a stable start is kept, never cut
+        assert cuts == 0
+    assert (got.mixed > 0) == bool(settings.get("MARCH_ANDERSON", FlowSolver.MARCH_ANDERSON))
+
+
+# Anderson mixing of the march's blocks (docs/flow-solver.md, "Anderson mixing") at least
+# halves the iterations of 0.6.1's march on both grids (measured: AR 5 150 against 350,
+# RAE 250 against 690), to the same flow (the rows above)
+@pytest.mark.parametrize("case", [ar5_coarse(), RAE], ids=["rectangular transonic", "rae"])
+def test_mixing_halves_the_march(case):
+    grid = build_grid(case)
+    mixed, phi_m, _ = march(case, grid)
+    plain, phi_p, _ = march(case, grid, **UNMIXED)
+    assert mixed.iterations <= 0.5 * plain.iterations
+    assert np.abs(phi_m - phi_p).max() < 1e-6 * np.abs(phi_p).max()
 
 
 def sheared_flat_wing():

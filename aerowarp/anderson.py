@@ -1,0 +1,108 @@
+"""Anderson mixing of a fixed-point iteration on device arrays.
+
+For a map x -> G(x) (here a block of steady ADI iterations at one pseudo-time
+sequence), Anderson mixing of depth m (type II, full step: Walker & Ni, SIAM J. Numer.
+Anal. 49, 2011) keeps the last m + 1 starts x_j and images g_j = G(x_j) and starts the
+next block from
+
+    x_new = sum_j a_j g_j,   a = argmin || sum_j a_j f_j ||_2  with  sum_j a_j = 1,
+
+f_j = g_j - x_j. On a linear contraction this is GMRES on (I - G) x = b, restarted
+by the window; it removes the few slow (or slowly growing) modes that a stationary
+iteration leaves. The solution of x = G(x) is not changed: mixing moves the path only.
+
+The fields stay on the device: the history rows, the inner products (m + 1 scalars
+read back a block) and the mixed state are kernel launches; the (m + 1)-square
+least-squares problem is solved on the host.
+"""
+from __future__ import annotations
+
+import numpy as np
+import warp as wp
+
+from .kernels import anderson as KA
+
+# Tikhonov term of the normal equations, relative to their mean diagonal: the f_j
+# become nearly parallel as the march converges
+REGULARISATION = 1e-12
+
+
+class AndersonMixing:
+    """Anderson mixing of depth ``depth`` over the arrays ``fields`` (float64, contiguous;
+    mixed together as one vector). History allocated once: 2 (depth + 1) copies of them.
+
+    Use: :meth:`reset` at the start of a block whose map differs from the last ones'
+    (and after the fields were put back); :meth:`update` after each block, which moves
+    the fields to the mixed start of the next one.
+    """
+
+    def __init__(self, fields, depth: int, device):
+        if depth < 1:
+            raise ValueError(f"Anderson depth {depth!r}: at least 1")
+        self.depth, self.device = int(depth), device
+        self.rows = self.depth + 1
+        self.flat = [f.flatten() for f in fields]
+        self.x_hist = [wp.zeros((self.rows, f.size), dtype=wp.float64, device=device)
+                       for f in self.flat]
+        self.g_hist = [wp.zeros((self.rows, f.size), dtype=wp.float64, device=device)
+                       for f in self.flat]
+        self.products = wp.zeros(self.rows, dtype=wp.float64, device=device)
+        self.weights = wp.zeros(self.rows, dtype=wp.float64, device=device)
+        self.gram = np.zeros((self.rows, self.rows))
+        self.filled: list[int] = []   # history rows in use, oldest first
+        self.slot = 0                 # the row holding the current block's start
+        self.mixes = 0                # blocks started from a mixed state (for reports)
+
+    def reset(self) -> None:
+        """Forget the history; the fields as they are now start the next block."""
+        self.filled = []
+        self.slot = 0
+        for f, xh in zip(self.flat, self.x_hist):
+            wp.launch(KA.store_row_kernel, dim=f.size, inputs=[f, xh, 0], device=self.device)
+
+    def coefficients(self) -> np.ndarray:
+        """The mixing weights a over ``filled`` (sum 1) from the stored inner products."""
+        idx = self.filled
+        a = self.gram[np.ix_(idx, idx)].copy()
+        a[np.diag_indices_from(a)] += REGULARISATION * max(np.trace(a) / len(idx), 1e-300)
+        try:
+            w = np.linalg.solve(a, np.ones(len(idx)))
+        except np.linalg.LinAlgError:
+            return None
+        s = w.sum()
+        if not (np.all(np.isfinite(w)) and np.isfinite(s)) or s == 0.0:
+            return None
+        return w / s
+
+    def update(self) -> None:
+        """The fields hold G(x) of the block just run (x: the stored start): record the
+        pair and move the fields to the mixed start of the next block."""
+        s, dev = self.slot, self.device
+        for f, gh in zip(self.flat, self.g_hist):
+            wp.launch(KA.store_row_kernel, dim=f.size, inputs=[f, gh, s], device=dev)
+        self.filled.append(s)
+        self.products.zero_()
+        for xh, gh in zip(self.x_hist, self.g_hist):
+            n = xh.shape[1]
+            wp.launch(KA.residual_products_kernel, dim=(n + KA.GRAM_CHUNK - 1) // KA.GRAM_CHUNK,
+                      inputs=[xh, gh, s, self.rows, KA.GRAM_CHUNK, self.products], device=dev)
+        p = self.products.numpy()
+        self.gram[s, :] = p
+        self.gram[:, s] = p
+        a = self.coefficients() if len(self.filled) > 1 else None
+        w = np.zeros(self.rows)
+        if a is None:            # one pair, or a singular system: plain iteration
+            w[s] = 1.0
+            self.filled = [s]
+        else:
+            w[self.filled] = a
+            self.mixes += 1
+        if len(self.filled) < self.rows:
+            nxt = next(r for r in range(self.rows) if r not in self.filled)
+        else:
+            nxt = self.filled.pop(0)   # the oldest pair leaves the window
+        self.weights.assign(w)
+        for f, xh, gh in zip(self.flat, self.x_hist, self.g_hist):
+            wp.launch(KA.mix_kernel, dim=f.size,
+                      inputs=[gh, self.weights, self.rows, f, xh, nxt], device=dev)
+        self.slot = nxt
