@@ -1038,7 +1038,8 @@ class FlowSolver:
         Checks (one host read of max |R| and of Gamma) every ``check_every`` iterations;
         ``progress(iteration, residual)`` is called at each. ``parameters`` given: that
         fixed pseudo-time sequence, cycled (and ``alpha_pseudo``, default
-        STEADY_ALPHA_H); not given: the adaptive march (see MARCH_* above; it reads max |R|
+        STEADY_ALPHA_H); not given: the adaptive march (see MARCH_* above: blocks of
+        iterations Anderson-mixed, theta_max cut on divergence or stall; it reads max |R|
         every MARCH_CHECK_EVERY iterations, whole cycles of its sequence, whatever
         ``check_every``, which then sets only how often ``progress`` is called; the state
         kept at the lowest max |R| so far).

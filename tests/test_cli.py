@@ -127,10 +127,10 @@ def test_non_finite_run_stops_with_message_and_keeps_last_good_state(tmp_path, m
     with pytest.raises(RunError) as info:
         run_case(parse_case(RUN_CASE, "tiny.toml"), out, progress=False)
     msg = str(info.value)
-    # the march reads max |R| every 10 iterations (progress every 50): NaN at 60, 70, 80, 90
-    # (theta_max, grown to 40, cut to 10, 2.5, 0.625, 0.3, the lowest-residual state put
-    # back each time), at 100 with nothing left to cut: the error
-    assert "non-finite" in msg and "iteration 100" in msg and "last_good_state.npz" in msg
+    # the march reads max |R| every 10 iterations (progress every 50): NaN at 60, 70, 80, 90,
+    # 100 (theta_max 160 cut to 40, 10, 2.5, 0.625, 0.3, the lowest-residual state put back
+    # each time), at 110 with nothing left to cut: the error
+    assert "non-finite" in msg and "iteration 110" in msg and "last_good_state.npz" in msg
     state = np.load(out / "last_good_state.npz")
     assert str(state["where"]) == "iteration 50" and np.all(np.isfinite(state["phi"]))
     assert (out / "earlier.txt").read_text() == "kept"

@@ -6,5 +6,6 @@ structs (grid struct, coefficients, time-scheme slots), fluxes (face fluxes), cu
 residual and the x-diagonals in one pass of k-lanes, the CPU's form), body (the
 fuselage's part), sweeps (the three ADI factors), timestep (parameters, time
 levels, update, counters), loads (Cp, sectional loads, generalized forces,
-harmonics), motion (prescribed motion), tridiag (batched line solves).
+harmonics), motion (prescribed motion), tridiag (batched line solves), anderson
+(the steady march's mixing: history rows, inner products, the mixed state).
 """
