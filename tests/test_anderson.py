@@ -4,13 +4,13 @@ finite termination on a linear map.
 The device class keeps its history in Warp arrays and solves the small least-squares
 problem on the host; the reference below is the textbook type-II mixing (Walker & Ni,
 SIAM J. Numer. Anal. 49, 2011, eq. 1.2 with full step) on NumPy vectors, window m + 1.
+``device``: every Warp device found (tests/conftest.py).
 """
 import numpy as np
 import pytest
 import warp as wp
 
 from aerowarp.anderson import REGULARISATION, AndersonMixing
-from aerowarp.device import init_warp, resolve_device
 
 
 def numpy_mixing(g_map, x0, depth, steps):
@@ -66,12 +66,6 @@ def device_mixing(g_map, x0, depth, steps, shapes, device):
         mix.update()
         out.append(get())
     return out, mix
-
-
-@pytest.fixture(scope="module")
-def device():
-    init_warp()
-    return resolve_device(None)
 
 
 # (depth, steps): a window shorter than the history (the oldest pairs leave) and longer

@@ -137,6 +137,19 @@ def test_mixing_halves_the_march(case):
     assert np.abs(phi_m - phi_p).max() < 1e-6 * np.abs(phi_p).max()
 
 
+def test_mixed_march_on_every_device(device):
+    """The mixed march (its inner products summed by atomics on a GPU, in another order)
+    reaches the fixed sequence's flow on the CPU on every device."""
+    case = ar5_coarse()
+    grid = build_grid(case)
+    ref, phi_ref, cl_ref = fixed_reference(case, grid)
+    s = FlowSolver(case, grid, device=device)
+    got = s.steady(max_iterations=2000, tolerance=TOLERANCE)
+    assert got.converged and got.mixed > 0
+    assert got.iterations <= 0.1 * ref.iterations
+    assert np.abs(s.phi.numpy() - phi_ref).max() < 1e-6 * np.abs(phi_ref).max()
+
+
 def sheared_flat_wing():
     """An AGARD 445.6-like planform unswept (taper 0.66, so xi_y = -xi c'/c fans out
     and falls to 0 over the tip blends and changes sign at the root), flat plate at zero
