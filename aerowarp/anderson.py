@@ -25,11 +25,14 @@ from .kernels import anderson as KA
 # Tikhonov term of the normal equations, relative to their mean diagonal: the f_j
 # become nearly parallel as the march converges
 REGULARISATION = 1e-12
+# entries a thread of the inner products sums before its one atomic update
+PRODUCT_COUNT = 64
 
 
 class AndersonMixing:
     """Anderson mixing of depth ``depth`` over the arrays ``fields`` (float64, contiguous;
-    mixed together as one vector). History allocated once: 2 (depth + 1) copies of them.
+    mixed together as one vector). History allocated once: 2 (depth + 1) + 1 copies of
+    them.
 
     Use: :meth:`reset` at the start of a block whose map differs from the last ones'
     (and after the fields were put back); :meth:`update` after each block, which moves
@@ -42,26 +45,34 @@ class AndersonMixing:
         self.depth, self.device = int(depth), device
         self.rows = self.depth + 1
         self.flat = [f.flatten() for f in fields]
-        self.x_hist = [wp.zeros((self.rows, f.size), dtype=wp.float64, device=device)
-                       for f in self.flat]
-        self.g_hist = [wp.zeros((self.rows, f.size), dtype=wp.float64, device=device)
-                       for f in self.flat]
-        self.products = wp.zeros(self.rows, dtype=wp.float64, device=device)
-        self.weights = wp.zeros(self.rows, dtype=wp.float64, device=device)
+        zeros = lambda shape: wp.zeros(shape, dtype=wp.float64, device=device)  # noqa: E731
+        self.start = [zeros(f.size) for f in self.flat]              # x of the current block
+        self.f_hist = [zeros((self.rows, f.size)) for f in self.flat]  # f_j = g_j - x_j
+        self.g_hist = [zeros((self.rows, f.size)) for f in self.flat]  # g_j = G(x_j)
+        self.products = zeros(self.rows)
+        self.weights = zeros(self.rows)
         self.gram = np.zeros((self.rows, self.rows))
         self.filled: list[int] = []   # history rows in use, oldest first
-        self.slot = 0                 # the row holding the current block's start
+        self.slot = 0                 # the row the current block's pair goes to
         self.mixes = 0                # blocks started from a mixed state (for reports)
+        cuda = wp.get_device(device).is_cuda
+        # the products' layout: a GPU thread every PRODUCT_COUNT-th entry (coalesced), a
+        # CPU thread a contiguous run
+        self._layout = []
+        for f in self.flat:
+            threads = (f.size + PRODUCT_COUNT - 1) // PRODUCT_COUNT
+            self._layout.append((threads, 1, threads) if cuda else (threads, PRODUCT_COUNT, 1))
 
     def reset(self) -> None:
         """Forget the history; the fields as they are now start the next block."""
         self.filled = []
         self.slot = 0
-        for f, xh in zip(self.flat, self.x_hist):
-            wp.launch(KA.store_row_kernel, dim=f.size, inputs=[f, xh, 0], device=self.device)
+        for f, x in zip(self.flat, self.start):
+            wp.launch(KA.copy_kernel, dim=f.size, inputs=[f, x], device=self.device)
 
-    def coefficients(self) -> np.ndarray:
-        """The mixing weights a over ``filled`` (sum 1) from the stored inner products."""
+    def coefficients(self) -> np.ndarray | None:
+        """The mixing weights a over ``filled`` (sum 1) from the stored inner products;
+        None when the system is singular."""
         idx = self.filled
         a = self.gram[np.ix_(idx, idx)].copy()
         a[np.diag_indices_from(a)] += REGULARISATION * max(np.trace(a) / len(idx), 1e-300)
@@ -78,14 +89,13 @@ class AndersonMixing:
         """The fields hold G(x) of the block just run (x: the stored start): record the
         pair and move the fields to the mixed start of the next block."""
         s, dev = self.slot, self.device
-        for f, gh in zip(self.flat, self.g_hist):
-            wp.launch(KA.store_row_kernel, dim=f.size, inputs=[f, gh, s], device=dev)
+        for f, x, fh, gh in zip(self.flat, self.start, self.f_hist, self.g_hist):
+            wp.launch(KA.store_pair_kernel, dim=f.size, inputs=[f, x, fh, gh, s], device=dev)
         self.filled.append(s)
         self.products.zero_()
-        for xh, gh in zip(self.x_hist, self.g_hist):
-            n = xh.shape[1]
-            wp.launch(KA.residual_products_kernel, dim=(n + KA.GRAM_CHUNK - 1) // KA.GRAM_CHUNK,
-                      inputs=[xh, gh, s, self.rows, KA.GRAM_CHUNK, self.products], device=dev)
+        for fh, (threads, first, step) in zip(self.f_hist, self._layout):
+            wp.launch(KA.residual_products_kernel, dim=(threads, self.rows),
+                      inputs=[fh, s, PRODUCT_COUNT, first, step, self.products], device=dev)
         p = self.products.numpy()
         self.gram[s, :] = p
         self.gram[:, s] = p
@@ -102,7 +112,7 @@ class AndersonMixing:
         else:
             nxt = self.filled.pop(0)   # the oldest pair leaves the window
         self.weights.assign(w)
-        for f, xh, gh in zip(self.flat, self.x_hist, self.g_hist):
-            wp.launch(KA.mix_kernel, dim=f.size,
-                      inputs=[gh, self.weights, self.rows, f, xh, nxt], device=dev)
+        for f, x, gh in zip(self.flat, self.start, self.g_hist):
+            wp.launch(KA.mix_kernel, dim=f.size, inputs=[gh, self.weights, self.rows, f, x],
+                      device=dev)
         self.slot = nxt
