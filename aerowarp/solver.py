@@ -358,6 +358,12 @@ class FlowSolver:
     MARCH_ALPHA_H = 0.02
     MARCH_GROW_AFTER = 0     # never grown (0.6.1: 3, from theta_max 10)
     MARCH_ANDERSON = 8       # blocks mixed (0: none, the march of 0.6.1)
+    # A supersonic free stream marches the fixed sequence (below), its blocks of two
+    # cycles mixed once max |R| < SUPERSONIC_MIX_BELOW (0: never). Mixed from the start,
+    # AGARD 445.6 at M 1.141 stood near 1e-1 for thousands of iterations (its
+    # trailing-edge shocks creep, not a linear mode); mixed below 1e-3 it reached 1e-7
+    # in 8 088 iterations (18 100 unmixed), and M 1.072 in 14 856 (2.4e-5 after 40 000).
+    SUPERSONIC_MIX_BELOW = 1e-3
     MARCH_RISE = 30.0
     MARCH_PATIENCE = 12
     MARCH_GRACE = 3
@@ -1053,9 +1059,18 @@ class FlowSolver:
         # trailing-edge shocks reads as a stall to the adaptive march (M 1.141 section:
         # stuck at max |R| 0.4 with theta cut to its floor; fixed: 1e-9 in 10 400)
         adaptive = parameters is None and self.coefficients.E > 0.0
+        mixed_late = parameters is None and not adaptive and bool(self.MARCH_ANDERSON) \
+            and self.SUPERSONIC_MIX_BELOW > 0.0
         if parameters is None and not adaptive:
             parameters = self.adi_parameters()
         block = check_every   # iterations between two reads of max |R|
+        mix = None
+        if mixed_late:
+            # blocks of two whole cycles (one map), mixed once max |R| is below
+            # SUPERSONIC_MIX_BELOW: the shocks' creep first, then the slow modes
+            block = 2 * len(parameters)
+            mix = self._steady_mixing()
+            mixing, r_mixed, mixes_before = False, math.inf, mix.mixes
         if adaptive:
             # the march decides on its own cadence, whatever the caller's progress
             # interval (at checks every 50, as `aerowarp run` asks, theta_max grew five
@@ -1104,6 +1119,16 @@ class FlowSolver:
                         ctl.changed = False
                     else:
                         mix.update()   # the next block starts from the mixed state
+                elif mixed_late and not done:
+                    if not mixing and r < self.SUPERSONIC_MIX_BELOW:
+                        mixing, r_mixed = True, r
+                        mix.reset()
+                    elif mixing and r > self.MARCH_RISE * r_mixed:
+                        r_mixed = r    # the mixture went astray: start the history again
+                        mix.reset()
+                    elif mixing:
+                        r_mixed = min(r_mixed, r)
+                        mix.update()
             if adaptive and not out.converged and ctl.best < r:
                 ctl.restore()   # end on the lowest-residual state met (the record says so)
                 out.residual[-1] = (it, ctl.best)
@@ -1111,7 +1136,8 @@ class FlowSolver:
             out.iterations = it
             if adaptive:
                 out.theta_max = ctl.history
-                out.mixed = 0 if mix is None else mix.mixes - mixes_before
+            if mix is not None:
+                out.mixed = mix.mixes - mixes_before
             return out
         finally:
             self.start_from_rest()

@@ -85,7 +85,8 @@ def test_near_sonic_supersonic_section_converges(device):
     point, in 2-D): a subsonic pocket behind the detached bow wave, where f' = E + 2 F u
     is near 0. The pseudo-time x-damping must act there; with its switch at f' < E / 2
     (E < 0 here) it skipped the pocket and the march went non-finite at iteration 110.
-    Now the discrete equation is met to 1e-9 (about 10 400 iterations on this grid)."""
+    Now the discrete equation is met to 1e-9 (5 880 iterations on this grid, the blocks
+    mixed below max |R| 1e-3; 10 360 unmixed)."""
     case = airfoil_2d(1.141, "naca65a", 0.04, 0.0, 40, "ames", 5.0, far_field="nonreflecting")
     s = FlowSolver(case, build_grid(case), device=device)
     result = s.steady(max_iterations=14000, tolerance=1e-9)
@@ -94,3 +95,21 @@ def test_near_sonic_supersonic_section_converges(device):
     cp_up, _ = s.surface_cp()
     u = -0.5 * np.ravel(cp_up)
     assert np.any(s.coefficients.E + 2.0 * s.coefficients.F * u > 0.0)
+
+
+def test_late_mixing_of_the_supersonic_march_keeps_its_flow():
+    """The supersonic march's fixed sequence, its blocks Anderson-mixed once max |R| <
+    1e-3 (FlowSolver.SUPERSONIC_MIX_BELOW), against the same march unmixed, on the
+    near-sonic section above: the same discrete solution (both to max |R| 1e-9), in
+    under 0.7 of the iterations (measured 5 880 against 10 360)."""
+    case = airfoil_2d(1.141, "naca65a", 0.04, 0.0, 40, "ames", 5.0, far_field="nonreflecting")
+    grid = build_grid(case)
+    runs = {}
+    for below in (1e-3, 0.0):
+        s = type("Solver", (FlowSolver,), {"SUPERSONIC_MIX_BELOW": below})(case, grid)
+        r = s.steady(max_iterations=14000, tolerance=1e-9)
+        assert r.converged and (r.mixed > 0) == (below > 0)
+        runs[below] = (r.iterations, s.phi.numpy().copy())
+    (n_mixed, phi_mixed), (n_plain, phi_plain) = runs[1e-3], runs[0.0]
+    assert n_mixed < 0.7 * n_plain
+    assert np.abs(phi_mixed - phi_plain).max() < 1e-6 * np.abs(phi_plain).max()
