@@ -1070,7 +1070,7 @@ class FlowSolver:
             # SUPERSONIC_MIX_BELOW: the shocks' creep first, then the slow modes
             block = 2 * len(parameters)
             mix = self._steady_mixing()
-            mixing, r_mixed, mixes_before = False, math.inf, mix.mixes
+            mixing, r_mixed = False, math.inf
         if adaptive:
             # the march decides on its own cadence, whatever the caller's progress
             # interval (at checks every 50, as `aerowarp run` asks, theta_max grew five
@@ -1082,7 +1082,6 @@ class FlowSolver:
             mix = self._steady_mixing()
             if mix is not None:
                 mix.reset()
-                mixes_before = mix.mixes
                 ctl.changed = False
         else:
             alpha_pseudo = self.steady_alpha if alpha_pseudo is None else alpha_pseudo
@@ -1137,7 +1136,7 @@ class FlowSolver:
             if adaptive:
                 out.theta_max = ctl.history
             if mix is not None:
-                out.mixed = mix.mixes - mixes_before
+                out.mixed = mix.mixes
             return out
         finally:
             self.start_from_rest()
@@ -1145,16 +1144,15 @@ class FlowSolver:
                 self.set_time_step(**vars(self.time_step))
 
     def _steady_mixing(self):
-        """The steady march's :class:`~aerowarp.anderson.AndersonMixing` of phi, Gamma and
-        Gamma_TE (allocated at the first march; None when MARCH_ANDERSON is 0)."""
+        """A steady march's :class:`~aerowarp.anderson.AndersonMixing` of phi, Gamma and
+        Gamma_TE (None when MARCH_ANDERSON is 0). Allocated for the march and released
+        with it, so a time march after it keeps its own footprint (19 copies of the state
+        at depth 8)."""
         depth = self.MARCH_ANDERSON
         if not depth:
             return None
-        mix = getattr(self, "_mixing", None)
-        if mix is None or mix.depth != depth:
-            s = self.state
-            mix = self._mixing = AndersonMixing([s.phi, s.gam, s.gam_te], depth, self.device)
-        return mix
+        s = self.state
+        return AndersonMixing([s.phi, s.gam, s.gam_te], depth, self.device)
 
     def iterate_block(self, n: int) -> None:
         """``n`` steady iterations between two checks (a replayed graph when enabled)."""
