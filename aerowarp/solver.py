@@ -338,8 +338,8 @@ class FlowSolver:
     # MARCH_COUNT values from march_theta_min up to theta_max, each block of
     # MARCH_CHECK_EVERY iterations started from the Anderson mixture of the last
     # MARCH_ANDERSON + 1 blocks (:mod:`aerowarp.anderson`), theta_max at MARCH_THETA_START
-    # (with MARCH_GROW_AFTER > 0 doubled after that many checks that each set a new lowest
-    # max |R|, up to MARCH_THETA_MAX) and cut by MARCH_CUT (the state put back to the
+    # (doubled after MARCH_GROW_AFTER checks that each set a new lowest max |R|, up to
+    # MARCH_THETA_MAX; 0: never) and cut by MARCH_CUT (the state put back to the
     # lowest-residual one, the mixing's history dropped) when max |R| rises MARCH_RISE
     # times above that lowest or sets no new lowest for MARCH_PATIENCE checks (the
     # MARCH_GRACE checks after each change of the sequence not counted). Why: the slow
@@ -348,15 +348,19 @@ class FlowSolver:
     # mode uniform along the physical span sees E phi_xx, small near M 1, while L_xi
     # carries xi_y^2 phi_xi_xi); mixing removes them as GMRES would, and a moderate
     # fixed theta_max leaves fewer of them (0.6.1 grew theta_max from 10 and took 1720 to
-    # 2820 iterations on AGARD 445.6 and the fighter; mixed at theta_max 160, 350 to 470;
+    # 2820 iterations on AGARD 445.6 and the fighter; mixed at theta_max 160, 350 to 470:
+    # every doubling of theta_max starts a new map and empties the mixing's window;
     # docs/flow-solver.md, "Anderson mixing").
     MARCH_THETA_LOW = 2.5   # theta_min times the largest stiffness of the finest cells
     MARCH_THETA_START = 160.0
-    MARCH_THETA_MAX = 1e4
+    # grown back after a cut, never above the start (0.6.1: from 10 up to 1e4). Never
+    # grown at all (as first in 0.7.0), the NACA 65A010 at M 0.875 in 2-D was cut to the
+    # floor in its start's transient and took 3480 iterations (0.6.1: 1830; now 890)
+    MARCH_THETA_MAX = 160.0
     MARCH_THETA_MIN = 0.3
     MARCH_COUNT = 5
     MARCH_ALPHA_H = 0.02
-    MARCH_GROW_AFTER = 0     # never grown (0.6.1: 3, from theta_max 10)
+    MARCH_GROW_AFTER = 3
     MARCH_ANDERSON = 8       # blocks mixed (0: none, the march of 0.6.1)
     # A supersonic free stream marches the fixed sequence (below), its blocks of two
     # cycles mixed once max |R| < SUPERSONIC_MIX_BELOW (0: never). Mixed from the start,

@@ -13,7 +13,7 @@ downstream condition lagged) instead of the fixed sequence; ``--before lagged``:
 0.5.1 (z, x, y; the downstream condition imposed after each iteration only, an identity
 row in the x-sweep); ``--before unmixed``: as in 0.6.1 (theta_max grown from 10, no
 Anderson mixing). "after" takes FlowSolver's defaults (z, x, y; the condition a row;
-blocks mixed, theta_max 160).
+blocks mixed, theta_max 160 and grown back to it after a cut).
 
     python scripts/bench_steady.py [--cases a.toml,b.toml] [--device cpu] [--cap 6000]
                                    [--before fixed|zyx|lagged|unmixed]
@@ -62,12 +62,15 @@ def march(case, grid, device, fixed: bool, cap: int, **settings):
 BEFORE = {"fixed": ("the fixed sequence", {}),
           "zyx": ("the adaptive march with z-y-x sweeps (0.5.0)",
                   {"SWEEP_ORDER": (2, 1, 0), "DOWNSTREAM_ROW": "lagged", "MARCH_ANDERSON": 0,
-                   "MARCH_THETA_START": 10.0, "MARCH_GROW_AFTER": 3}),
+                   "MARCH_THETA_START": 10.0, "MARCH_THETA_MAX": 1e4,
+                   "MARCH_GROW_AFTER": 3}),
           "lagged": ("the adaptive march with the downstream condition lagged (0.5.1)",
                      {"DOWNSTREAM_ROW": "lagged", "MARCH_ANDERSON": 0,
-                      "MARCH_THETA_START": 10.0, "MARCH_GROW_AFTER": 3}),
+                      "MARCH_THETA_START": 10.0, "MARCH_THETA_MAX": 1e4,
+                      "MARCH_GROW_AFTER": 3}),
           "unmixed": ("the adaptive march of 0.6.1 (no mixing, theta_max grown from 10)",
-                      {"MARCH_ANDERSON": 0, "MARCH_THETA_START": 10.0, "MARCH_GROW_AFTER": 3})}
+                      {"MARCH_ANDERSON": 0, "MARCH_THETA_START": 10.0,
+                       "MARCH_THETA_MAX": 1e4, "MARCH_GROW_AFTER": 3})}
 
 
 def cell(m):

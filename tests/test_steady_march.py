@@ -20,6 +20,7 @@ import pytest
 
 from aerowarp.case import parse_case
 from aerowarp.grid import build_grid
+from aerowarp.problems import naca65a_section_2d
 from aerowarp.solver import FlowSolver
 
 
@@ -80,7 +81,8 @@ def fixed_reference(case, grid):
     return _FIXED[id(case)]
 
 # 0.6.1's march: no Anderson mixing, theta_max grown from 10 (doubled after 3 good checks)
-UNMIXED = dict(MARCH_ANDERSON=0, MARCH_THETA_START=10.0, MARCH_GROW_AFTER=3)
+UNMIXED = dict(MARCH_ANDERSON=0, MARCH_THETA_START=10.0, MARCH_THETA_MAX=1e4,
+               MARCH_GROW_AFTER=3)
 
 # (name, case, theta_max to start from, sweep order, FlowSolver settings, most
 #  adaptive/fixed iterations, phi tolerance, whether the start is too large)
@@ -92,7 +94,8 @@ CASES = [
     # from theta_max 1e3: stable with the z-x-y sweeps, never cut (280)
     ("rae wing-body from 1e3", RAE, 1e3, ZXY, {}, 0.5, 1e-6, False),
     # the same with 0.5.0's z-y-x sweeps, where theta 1e3 diverges at once on this grid:
-    # the march must put the state back and cut theta (to 16 in three cuts: 340)
+    # the march must put the state back and cut theta (to 16 in three cuts, grown back
+    # and cut again: 500)
     ("rae from 1e3, z-y-x sweeps", RAE, 1e3, ZYX, {}, 1.0, 1e-6, True),
     # 0.6.1's march (690: theta_max raised to 5120; with the downstream condition of
     # 0.5.2 it was cut once to 2000 when started at 1e3)
@@ -135,6 +138,25 @@ def test_mixing_halves_the_march(case):
     plain, phi_p, _ = march(case, grid, **UNMIXED)
     assert mixed.iterations <= 0.5 * plain.iterations
     assert np.abs(phi_m - phi_p).max() < 1e-6 * np.abs(phi_p).max()
+
+
+def test_theta_grows_back_after_the_start_transient():
+    """The NACA 65A010 at M 0.875 in 2-D (a strong shock forms from the free stream): the
+    start's transient diverges at theta_max 160 and the march is cut. Grown back after
+    the cuts (at most to the start), it reaches max |R| 1e-9 in 1000 iterations, against
+    2000 for 0.6.1's unmixed march from 10 (to 1e-8: 890, and 3480 when never grown,
+    cut to the floor). The flow is the unmixed march's."""
+    case = naca65a_section_2d(0.875, points=40)
+    grid = build_grid(case)
+    mixed, phi, _ = march(case, grid)
+    thetas = [t for _, t in mixed.theta_max]
+    assert any(b < a for a, b in zip(thetas, thetas[1:]))   # cut in the transient
+    assert any(b > a for a, b in zip(thetas, thetas[1:]))   # and grown back
+    assert max(thetas) <= FlowSolver.MARCH_THETA_START
+    assert mixed.iterations <= 1200
+    plain, phi_plain, _ = march(case, grid, **UNMIXED)
+    assert mixed.iterations < 0.7 * plain.iterations
+    assert np.abs(phi - phi_plain).max() < 1e-6 * np.abs(phi_plain).max()
 
 
 def test_mixed_march_on_every_device(device):
