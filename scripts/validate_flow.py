@@ -276,8 +276,11 @@ def time_stepping(quick: bool) -> list:
         r = plate_run(steps_per_cycle=64, subiterations=n)
         rows.append((f"fixed {n}", f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
                      *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
+    default = None
     for tol in (1e-2, 1e-3, 1e-4):
         r = plate_run(steps_per_cycle=64, tolerance=tol)
+        if tol == 1e-3:
+            default = r.cl_harmonic[0]
         rows.append((f"automatic, tolerance {tol:g}" + (" (default)" if tol == 1e-3 else ""),
                      f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
                      *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
@@ -296,17 +299,20 @@ def time_stepping(quick: bool) -> list:
         r = plate_run(steps_per_cycle=spc, scheme="af")
         rows.append((spc, *rel(r.cl_harmonic[0], th)))
     md += [table(["steps a cycle", "abs cl error", "phase error (deg)"], rows), "",
-           "Dual time with the automatic rule is within 1.3 % at 64 steps a cycle; the AF "
+           f"Dual time with the automatic rule (default tolerance) at 64 steps a cycle is "
+           f"{rel(default, th)[0]} and {rel(default, th)[1]} deg from Theodorsen; the AF "
            "step needs about 1000 to 2000 steps a cycle for 2 %.", ""]
 
     md += ["### A transonic section under dt halving", "",
            "NACA 65A010 at M = 0.875 (ames, 40 points, 2-D), pitching 0.1 deg about c/4 at "
            "k = 0.06 (full chord), 3 cycles from the steady solution (the last analysed), "
-           "every time key at its default. The steady march stalls near max |R| 4e-3 (the "
-           "stall of issue 13); the responses start from that state.", ""]
+           "every time key at its default."]
     case = naca65a_section_2d(0.875, points=40)
     s = FlowSolver(case, build_grid(case))
-    s.steady(max_iterations=3000, tolerance=1e-8)
+    st = s.steady(max_iterations=3000, tolerance=1e-8)
+    md[-1] += (f" The steady march reaches max |R| {st.residual[-1][1]:.1e} in {st.iterations} "
+               "iterations; the responses start from that state.")
+    md.append("")
     start = s.save_state()
     rows, hs = [], []
     for spc in ((64, 128, 256) if quick else (64, 128, 256, 512)):
@@ -328,9 +334,8 @@ def time_stepping(quick: bool) -> list:
            f"{math.degrees(np.angle(loose)):.2f} deg: at large steps the sub-iterations, not "
            "the time discretisation, set the error. With 2 cycles instead of 3 (256 steps a "
            f"cycle): {abs(two):.4f} at {math.degrees(np.angle(two)):.2f} deg: at this low k the "
-           "start transient and the drift of the unconverged steady state last longer than a "
-           "cycle (105 chord lengths of travel), so the number of cycles matters more than "
-           "the step.", ""]
+           "start transient lasts longer than a cycle (105 chord lengths of travel), so the "
+           "number of cycles matters more than the step.", ""]
 
     rows = []
     for far_field, far, vertical in (("nonreflecting", 20.0, 20.0), ("paper", 20.0, 20.0),
