@@ -31,8 +31,8 @@ PRODUCT_COUNT = 64
 
 class AndersonMixing:
     """Anderson mixing of depth ``depth`` over the arrays ``fields`` (float64, contiguous;
-    mixed together as one vector). History allocated once: 2 (depth + 1) + 1 copies of
-    them.
+    mixed together as one vector). History allocated at construction: 2 (depth + 1) + 1
+    copies of them.
 
     Use: :meth:`reset` at the start of a block whose map differs from the last ones'
     (and after the fields were put back); :meth:`update` after each block, which moves
@@ -68,7 +68,7 @@ class AndersonMixing:
         self.filled = []
         self.slot = 0
         for f, x in zip(self.flat, self.start):
-            wp.launch(KA.copy_kernel, dim=f.size, inputs=[f, x], device=self.device)
+            wp.copy(x, f)
 
     def coefficients(self) -> np.ndarray | None:
         """The mixing weights a over ``filled`` (sum 1) from the stored inner products;

@@ -46,9 +46,3 @@ def mix_kernel(g_hist: wp.array2d(dtype=f64), weights: wp.array(dtype=f64), rows
             v += weights[j] * g_hist[j, i]
     out[i] = v
     x[i] = v
-
-
-@wp.kernel
-def copy_kernel(src: wp.array(dtype=f64), dst: wp.array(dtype=f64)):
-    i = wp.tid()
-    dst[i] = src[i]
