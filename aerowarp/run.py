@@ -409,6 +409,9 @@ def run_case(case, out_dir, device=None, progress: bool = True, restart: str | N
         ae, cs, free, history, ident = run_aeroelastic(case, solver, out, progress,
                                                        stop_after=stop_after, vtk=vtk)
     summary["aeroelastic"] = outputs.aeroelastic_summary(case, ae, cs, free, history, ident)
-    summary["wall_seconds"] = summary.get("wall_seconds", 0.0) + time.time() - t_start
+    # a restart adds this run's time to the earlier runs'; a fresh run's steady-stage
+    # summary held a partial time of this same run, which is not added again
+    earlier = summary.get("wall_seconds", 0.0) if restart is not None else 0.0
+    summary["wall_seconds"] = earlier + time.time() - t_start
     outputs.write_aeroelastic(out, case, ae, cs, history, summary)
     return summary

@@ -2,6 +2,7 @@
 vibration in vacuum, free-stream inputs, restarts, time-step and coupling checks."""
 import dataclasses
 import math
+import time
 import warnings
 
 import numpy as np
@@ -157,15 +158,23 @@ def test_free_vibration_in_vacuum_keeps_the_coupled_frequencies(device, tmp_path
 
 
 def test_restart_continues_bit_for_bit(device, tmp_path):
-    """2N steps in one go equal N steps, a checkpoint, a restart and N more."""
+    """2N steps in one go equal N steps, a checkpoint, a restart and N more. The summary's
+    wall time is each run's own (measured around it), the restart's added to the first."""
     n = 25
     case = typical_section(0.48, points=16, steps=2 * n)
     case = dataclasses.replace(case, output=dataclasses.replace(case.output, checkpoint_every=n))
-    run_case(case, tmp_path / "once", device=device, progress=False)
-    run_case(case, tmp_path / "twice", device=device, progress=False, stop_after=n)
+    t0 = time.time()
+    once = run_case(case, tmp_path / "once", device=device, progress=False)
+    t1 = time.time()
+    first = run_case(case, tmp_path / "twice", device=device, progress=False, stop_after=n)
+    t2 = time.time()
     ck = read_checkpoint(tmp_path / "twice")
     assert ck["history_q"].shape[0] == n + 1
-    run_case(case, tmp_path / "twice", device=device, progress=False, restart=ck)
+    both = run_case(case, tmp_path / "twice", device=device, progress=False, restart=ck)
+    t3 = time.time()
+    assert 0.0 < once["wall_seconds"] <= t1 - t0
+    assert 0.0 < first["wall_seconds"] <= t2 - t1
+    assert first["wall_seconds"] < both["wall_seconds"] <= first["wall_seconds"] + (t3 - t2)
     a = read_checkpoint(tmp_path / "once")
     b = read_checkpoint(tmp_path / "twice")
     for k in ("history_q", "history_q_dot", "history_force", "history_CL", "flow_phi",
