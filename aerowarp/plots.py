@@ -157,7 +157,9 @@ def plot_run(out_dir, grid, steady, forced=None, title: str = ""):
         axes[0].semilogy(it, np.maximum(np.asarray(r), 1e-300))
         _, g = zip(*st.circulation)
         axes[1].plot(it, g)
-        _zero_to_round_off(axes[1], g, scale=1e-3)
+        # zero below 1e-9 (a section cl of about 2e-9): the mixed march's round-off in
+        # Gamma reaches 3e-13 on AGARD 445.6 at M 1.072, which 1e-13 drew as data
+        _zero_to_round_off(axes[1], g, scale=1e-3, tiny=1e-6)
     axes[0].set_xlabel("iteration")
     axes[0].set_ylabel("max |R|")
     axes[1].set_xlabel("iteration")
