@@ -236,6 +236,14 @@ class GridSpec:
                            "for steady flow.", choices=("nonreflecting", "paper"))
 
 
+# Fewer fixed sub-iterations than a whole cycle of the pseudo-time sequence
+# (solver.FlowSolver.STEADY_COUNT), started from the quadratic extrapolation, grew without
+# bound on the 2-D flat plate: 1 to 4 a step at 64 and at 256 steps a cycle, 5 at 64 (last
+# correction 0.19 to 0.25 of the step's change; docs/validation/flow.md, section 6). Case
+# files refuse them; FlowSolver.set_time_step warns.
+QUADRATIC_MIN_SUBITERATIONS = 6
+
+
 @dataclass(frozen=True, kw_only=True)
 class TimeSpec:
     """[time]: time stepping (second-order backward differences in tau = t U / c)."""
@@ -654,6 +662,13 @@ def _check_time(case: Case, fail) -> None:
     if tm.scheme == "af" and tm.subiterations > 0:
         fail("time.subiterations", tm.subiterations, "must be 0 with time.scheme = 'af' (the "
              "non-iterated step takes one iteration; use 'dual' to sub-iterate)")
+    if (tm.scheme == "dual" and 0 < tm.subiterations < QUADRATIC_MIN_SUBITERATIONS
+            and tm.first_guess == "quadratic"):
+        fail("time.subiterations", tm.subiterations, "with time.first_guess = 'quadratic' (the "
+             f"default) take 0 (automatic) or at least {QUADRATIC_MIN_SUBITERATIONS} (a whole "
+             "cycle of the pseudo-time sequence): 1 to 5 grew without bound on the 2-D flat "
+             "plate (docs/validation/flow.md, section 6); or set time.first_guess = 'linear' or "
+             "'old level'")
 
 
 def _check_case(case: Case, fail) -> None:
@@ -874,5 +889,7 @@ def case_format_markdown() -> str:
                 "- Prescribed `[motion]` other than `none` needs `reduced_frequency > 0`.",
                 "- With a prescribed `[motion]`, `time.dt` and `time.steps_per_cycle` exclude "
                 "each other; `steps_per_cycle` needs a motion.",
-                "- `time.scheme = 'af'` takes no `subiterations`.", ""])
+                "- `time.scheme = 'af'` takes no `subiterations`.",
+                "- With `time.first_guess = 'quadratic'` (the default) `subiterations` is 0 "
+                f"(automatic) or at least {QUADRATIC_MIN_SUBITERATIONS}.", ""])
     return "\n".join(out)

@@ -24,6 +24,7 @@ import warp as wp
 from .analysis.theory import first_harmonic
 from .kernels import loads as KL
 from .kernels import motion as KM
+from .case import QUADRATIC_MIN_SUBITERATIONS
 from .solver import NonFiniteFlowError, TimeStep
 
 __all__ = ["ForcedResponse", "run_forced_motion", "subiteration_warning"]
@@ -53,12 +54,23 @@ class ForcedResponse:
 # What an unconverged step costs in accuracy, measured on the 2-D flat plate of
 # cases/validation/plate_pitch_m01.toml (M 0.1, k 0.5, 40 points on the chord; section 6
 # of scripts/validate_flow.py writes these tables into docs/validation/flow.md).
-# Dual time, 64 steps a cycle, fixed sub-iteration counts against converged ones: the
-# median ratio of the last correction to the step's change of phi over the last cycle,
-# the error of |cl| (fraction) and of its phase (deg).
-SUBITERATION_ERRORS = ((1.5e-4, -0.0014, -0.09), (6.1e-4, -0.0050, -0.33),
-                       (3.2e-3, -0.0104, -0.67), (1.5e-2, -0.026, -1.6), (9.0e-2, -0.059, -2.8),
-                       (0.20, -0.090, -4.0), (0.67, -0.37, -10.7), (1.0, -0.97, -18.6))
+# Dual time, 64 steps a cycle, fixed sub-iteration counts against sub-iterations converged
+# from the same first guess: the median ratio of the last correction to the step's change of
+# phi over the last cycle, the error of |cl| (fraction) and of its phase (deg), rows of
+# increasing ratio. The quadratic guess's table stops at 6 sub-iterations (ratio 2e-3):
+# with 1 to 5 (ratio 0.19 to 0.25) its response grew without bound.
+SUBITERATION_ERRORS = {
+    "quadratic": ((5.9e-6, 4.5e-5, 0.003), (3.1e-5, 1.0e-4, 0.006), (1.4e-4, 2.5e-4, 0.014),
+                  (8.4e-4, 5.3e-4, 0.020), (9.4e-4, 7.0e-4, 0.029), (2.0e-3, 8.4e-4, 0.036)),
+    "linear": ((6.0e-5, 5.4e-4, -0.03), (3.1e-4, 1.1e-3, -0.06), (1.5e-3, 2.8e-3, -0.15),
+               (8.5e-3, 5.3e-3, -0.34), (9.6e-3, 7.0e-3, -0.45), (2.0e-2, 8.4e-3, -0.52),
+               (5.3e-2, -0.012, -1.5), (7.5e-2, 0.018, -3.3), (8.7e-2, -0.098, -24.2),
+               (9.1e-2, -0.67, -64.0), (9.7e-2, -0.89, -58.0)),
+    "old level": ((6.1e-4, -0.0050, -0.33), (3.2e-3, -0.0104, -0.67), (1.5e-2, -0.026, -1.6),
+                  (9.0e-2, -0.059, -2.8), (0.10, -0.076, -3.5), (0.20, -0.090, -4.0),
+                  (0.51, -0.15, -4.8), (0.67, -0.37, -10.7), (0.71, -0.72, -17.1),
+                  (0.95, -0.90, -15.3), (1.0, -0.97, -18.6)),
+}
 # The non-iterated AF step against Theodorsen: steps a cycle, |cl| error, phase error.
 AF_ERRORS = ((64, -0.253, -12.8), (128, -0.131, -6.2), (256, -0.096, -4.3),
              (512, -0.054, -3.3), (1024, -0.017, -1.7), (2048, 0.001, -0.5))
@@ -87,14 +99,31 @@ def subiteration_warning(ratio: float, time_step: TimeStep, subiterations: float
                 "steps a cycle, or use time.scheme = 'dual'")
     if not ratio > time_step.tolerance:
         return None
-    mag, ph = _interpolate(SUBITERATION_ERRORS, ratio)
+    guess = time_step.first_guess
     why = (f"{subiterations:.0f} sub-iterations a step" if not time_step.automatic else
            f"the cap of {time_step.max_subiterations} sub-iterations")
-    return (f"with {why} the last correction is still {100 * ratio:.3g} % of the change of phi "
-            f"over a step (the automatic rule stops below {100 * time_step.tolerance:g} %); on the "
-            f"2-D flat plate such a ratio leaves the unsteady lift about {abs(100 * mag):.1f} % "
-            f"low and {abs(ph):.1f} deg late. Leave time.subiterations at 0 (automatic) or raise "
-            "time.max_subiterations")
+    head = (f"with {why} the last correction is still {100 * ratio:.3g} % of the change of phi "
+            f"over a step (the automatic rule stops below {100 * time_step.tolerance:g} %); ")
+    advice = ("Leave time.subiterations at 0 (automatic) or raise time.max_subiterations")
+    table = SUBITERATION_ERRORS[guess]
+    if guess == "quadratic" and 0 < time_step.subiterations < QUADRATIC_MIN_SUBITERATIONS:
+        return (head + f"on the 2-D flat plate the quadratic first guess's response grew without "
+                f"bound with 1 to {QUADRATIC_MIN_SUBITERATIONS - 1} sub-iterations a step. "
+                + advice)
+    if ratio > table[-1][0]:
+        measured = (f"the largest measured ratio ({100 * table[-1][0]:.2g} %) left the unsteady "
+                    f"lift {_lift_error(table[-1][1], table[-1][2])}")
+        return (head + f"on the 2-D flat plate, with the {guess} first guess, {measured}; this "
+                "ratio lies beyond what was measured. " + advice)
+    mag, ph = _interpolate(table, ratio)
+    return (head + f"on the 2-D flat plate, with the {guess} first guess, such a ratio leaves "
+            f"the unsteady lift about {_lift_error(mag, ph)}. " + advice)
+
+
+def _lift_error(mag: float, phase: float) -> str:
+    """'1.2 % low and 0.8 deg late' from a fractional |cl| error and a phase error (deg)."""
+    return (f"{abs(100 * mag):.2g} % {'low' if mag < 0 else 'high'} and "
+            f"{abs(phase):.2g} deg {'late' if phase < 0 else 'early'}")
 
 
 def run_forced_motion(solver, motion: str, amplitude: float, reduced_frequency: float,

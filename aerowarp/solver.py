@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +35,7 @@ import warp as wp
 
 from . import loads as L
 from .anderson import AndersonMixing
+from .case import QUADRATIC_MIN_SUBITERATIONS
 from .device import init_warp, resolve_device
 from .flow import tsp_coefficients
 from .kernels import body as KB
@@ -54,7 +56,7 @@ from .metrics import device_grid, grid_metrics
 from .tangency import rigid_shapes, static_tangency
 
 __all__ = ["FlowSolver", "FlowState", "TimeStep", "SteadyResult", "NonFiniteFlowError",
-           "STEADY", "BDF1", "BDF2", "TIME_SCHEMES"]
+           "STEADY", "BDF1", "BDF2", "TIME_SCHEMES", "QUADRATIC_MIN_SUBITERATIONS"]
 
 # time-difference weights
 STEADY = dict(a=(0.0, 0.0, 0.0), b=(0.0, 0.0, 0.0, 0.0))
@@ -839,6 +841,14 @@ class FlowSolver:
         """Configure the time step (see :class:`TimeStep`); the state is kept."""
         ts = TimeStep(float(dt), scheme, int(subiterations), float(tolerance),
                       int(max_subiterations), str(first_guess))
+        if (ts.scheme == "dual" and 0 < ts.subiterations < QUADRATIC_MIN_SUBITERATIONS
+                and ts.first_guess == "quadratic"):
+            warnings.warn(
+                f"{ts.subiterations} fixed sub-iterations a step from the quadratic first guess: "
+                f"on the 2-D flat plate 1 to 5 grew without bound (docs/validation/flow.md, "
+                f"section 6); take 0 (automatic), at least {QUADRATIC_MIN_SUBITERATIONS} (a whole "
+                "cycle of the pseudo-time sequence), or first_guess 'linear' or 'old level'",
+                stacklevel=2)
         self.time_step = ts
         pseudo = [math.inf] if ts.scheme == "af" else self.adi_parameters()
         self._write_scheme(BDF2, ts.dt, 0.0, pseudo, first=BDF1,

@@ -265,30 +265,44 @@ def time_stepping(quick: bool) -> list:
           "### Sub-iterations", "",
           "The flat plate of section 4 (pitch, k = 0.5, 40 points, 64 steps a cycle) with "
           "fixed counts of dual-time sub-iterations and with the automatic rule at three "
-          "tolerances, against sub-iterations converged to a last correction of 1e-6 of the "
-          "step's change. Ratio: the median over the last cycle of the last correction "
-          "max |dphi| over the change of the step max |phi - phi^n| "
-          "(`aerowarp.forced.SUBITERATION_ERRORS` quotes this table in its warning).", ""]
-    ref = plate_run(steps_per_cycle=64, tolerance=1e-6, max_subiterations=400)
-    rows = []
-    counts = (1, 3, 6, 12, 24) if quick else (1, 2, 3, 4, 6, 8, 12, 18, 24, 36)
-    for n in counts:
-        r = plate_run(steps_per_cycle=64, subiterations=n)
-        rows.append((f"fixed {n}", f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
-                     *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
-    default = None
-    for tol in (1e-2, 1e-3, 1e-4):
-        r = plate_run(steps_per_cycle=64, tolerance=tol)
-        if tol == 1e-3:
-            default = r.cl_harmonic[0]
-        rows.append((f"automatic, tolerance {tol:g}" + (" (default)" if tol == 1e-3 else ""),
-                     f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
-                     *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
-    md += [table(["sub-iterations", "mean a step", "ratio", "abs cl error", "phase error (deg)"],
-                 rows), "",
-           f"Converged: {ref.subiterations:.1f} sub-iterations a step; against Theodorsen "
-           f"{rel(ref.cl_harmonic[0], theodorsen_lift(0.5, 'pitch'))[0]}, "
-           f"{rel(ref.cl_harmonic[0], theodorsen_lift(0.5, 'pitch'))[1]} deg.", ""]
+          "tolerances, for each first guess of a step, against sub-iterations converged to a "
+          "last correction of 1e-6 of the step's change from the same guess. Ratio: the "
+          "median over the last cycle of the last correction max |dphi| over the change of "
+          "the step max |phi - phi^n| (`aerowarp.forced.SUBITERATION_ERRORS` quotes these "
+          "tables in its warning; `tests/test_time_stepping.py` reruns some of their rows).", ""]
+    counts = (1, 3, 6, 12, 24) if quick else (1, 2, 3, 4, 5, 6, 7, 8, 12, 18, 24)
+    runaway, default = {}, None
+    for guess in ("quadratic", "linear", "old level"):
+        ref = plate_run(steps_per_cycle=64, tolerance=1e-6, max_subiterations=400,
+                        first_guess=guess)
+        rows = []
+        for n in counts:
+            r = plate_run(steps_per_cycle=64, subiterations=n, first_guess=guess)
+            x = r.cl_harmonic[0]
+            if abs(x) > 10 * abs(ref.cl_harmonic[0]):
+                runaway.setdefault(guess, []).append(n)
+            rows.append((f"fixed {n}", f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
+                         *rel(x, ref.cl_harmonic[0])))
+        for tol in (1e-2, 1e-3, 1e-4):
+            r = plate_run(steps_per_cycle=64, tolerance=tol, first_guess=guess)
+            if tol == 1e-3 and guess == "quadratic":
+                default = r.cl_harmonic[0]   # the default step, for the AF comparison below
+            rows.append((f"automatic, tolerance {tol:g}" + (" (default)" if tol == 1e-3 else ""),
+                         f"{r.subiterations:.1f}", f"{r.convergence:.2e}",
+                         *rel(r.cl_harmonic[0], ref.cl_harmonic[0])))
+        md += [f"First guess {guess!r}" + (" (the default)" if guess == "quadratic" else "")
+               + ":", "",
+               table(["sub-iterations", "mean a step", "ratio", "abs cl error",
+                      "phase error (deg)"], rows), "",
+               f"Converged: {ref.subiterations:.1f} sub-iterations a step; against Theodorsen "
+               f"{rel(ref.cl_harmonic[0], theodorsen_lift(0.5, 'pitch'))[0]}, "
+               f"{rel(ref.cl_harmonic[0], theodorsen_lift(0.5, 'pitch'))[1]} deg.", ""]
+    for guess, ns in runaway.items():
+        md += [f"With the {guess} guess the response grew without bound (|cl| over ten times "
+               f"the converged one's) at {', '.join(map(str, ns))} fixed sub-iterations a step: "
+               "fewer than a whole cycle of the pseudo-time sequence (six). Case files refuse "
+               "such counts with the quadratic guess (`aerowarp.case."
+               "QUADRATIC_MIN_SUBITERATIONS`).", ""]
 
     md += ["### The non-iterated AF step", "",
            "`time.scheme = \"af\"`: one factored iteration a step with the physical theta, "

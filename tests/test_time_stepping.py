@@ -111,16 +111,66 @@ def test_shipped_plate_case_with_default_time_keys_matches_theodorsen(tmp_path):
     assert (f["subiteration_tolerance"], f["first_guess"]) == (1e-3, "quadratic")
 
 
-@pytest.mark.parametrize("kw,needle", [
-    (dict(subiterations=3), "sub-iterations a step the last correction"),
-    (dict(scheme="af"), "non-iterated step"),
-])
-def test_too_few_subiterations_or_af_steps_warn_with_the_expected_error(kw, needle):
-    s = plate()
-    with pytest.warns(UserWarning, match=needle) as rec:
-        run_forced_motion(s, "pitch", math.radians(1.0), 0.5, cycles=1, steps_per_cycle=32, **kw)
+@pytest.mark.parametrize("guess,count", [("quadratic", 6), ("linear", 4), ("old level", 6),
+                                         ("old level", 12)])
+def test_subiteration_error_table_holds_on_the_plate(guess, count):
+    """The rows of forced.SUBITERATION_ERRORS that the under-iteration warning quotes,
+    rerun (docs/validation/flow.md, section 6: the flat plate at M 0.1, k 0.5, 40 points,
+    64 steps a cycle, against sub-iterations converged from the same first guess): the
+    ratio of the last correction and the error of |cl| and of its phase as tabulated."""
+    from aerowarp.forced import SUBITERATION_ERRORS
+
+    def run(**kw):
+        return run_forced_motion(plate(points=40), "pitch", math.radians(1.0), 0.5, cycles=3,
+                                 steps_per_cycle=64, first_guess=guess, **kw)
+    ref = run(tolerance=1e-6, max_subiterations=400)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # the unconverged run warns: that is the point
+        r = run(subiterations=count)
+    x, xr = r.cl_harmonic[0], ref.cl_harmonic[0]
+    row = min(SUBITERATION_ERRORS[guess], key=lambda row: abs(math.log(row[0] / r.convergence)))
+    assert r.convergence == pytest.approx(row[0], rel=0.05)
+    assert abs(x) / abs(xr) - 1 == pytest.approx(row[1], rel=0.05, abs=1e-5)
+    assert math.degrees(np.angle(x / xr)) == pytest.approx(row[2], rel=0.05, abs=2e-3)
+
+
+def test_too_few_subiterations_warn_with_the_tabulated_error():
+    """Three sub-iterations from the old level: the warning quotes the table's error at
+    the run's ratio (low and late), and the AF step's warning its own table."""
+    from aerowarp.forced import SUBITERATION_ERRORS, _interpolate
+    with pytest.warns(UserWarning, match="sub-iterations a step the last correction") as rec:
+        r = run_forced_motion(plate(), "pitch", math.radians(1.0), 0.5, cycles=1,
+                              steps_per_cycle=32, subiterations=3, first_guess="old level")
+    mag, ph = _interpolate(SUBITERATION_ERRORS["old level"], r.convergence)
     text = str(rec[0].message)
-    assert "% low" in text and "deg late" in text
+    assert f"{abs(100 * mag):.2g} % low" in text and f"{abs(ph):.2g} deg late" in text
+    with pytest.warns(UserWarning, match="non-iterated step") as rec:
+        run_forced_motion(plate(), "pitch", math.radians(1.0), 0.5, cycles=1,
+                          steps_per_cycle=32, scheme="af")
+    assert "% low" in str(rec[0].message) and "deg late" in str(rec[0].message)
+
+
+def test_quadratic_guess_below_a_whole_cycle_runs_away_and_is_flagged():
+    """Three fixed sub-iterations from the quadratic guess on the table's plate: set_time_step
+    warns before the run, the response grows without bound (its |cl| over 100 times the
+    converged one's within three cycles), and the end-of-run warning says so; case files
+    refuse the count."""
+    with pytest.warns(UserWarning, match="grew without bound") as rec:
+        r = run_forced_motion(plate(points=40), "pitch", math.radians(1.0), 0.5, cycles=3,
+                              steps_per_cycle=64, subiterations=3)
+    ref = run_forced_motion(plate(points=40), "pitch", math.radians(1.0), 0.5, cycles=3,
+                            steps_per_cycle=64)
+    assert abs(r.cl_harmonic[0]) > 100 * abs(ref.cl_harmonic[0])
+    texts = [str(w.message) for w in rec]
+    assert any("quadratic first guess's response grew without bound" in m for m in texts)
+    base = ("[flow]\nmach = 0.5\n[wing.right]\ntip_chord = 1.0\nsemispan = 2.0\n"
+            "[motion]\nkind = \"pitch\"\namplitude = 1.0\nreduced_frequency = 0.2\n")
+    with pytest.raises(CaseError, match="time.subiterations = 5: with time.first_guess = "
+                       "'quadratic' \\(the default\\) take 0 \\(automatic\\) or at least 6"):
+        parse_case(base + "[time]\nsubiterations = 5\n")
+    assert parse_case(base + "[time]\nsubiterations = 5\nfirst_guess = \"old level\"\n"
+                      ).time.subiterations == 5
+    assert parse_case(base + "[time]\nsubiterations = 6\n").time.subiterations == 6
 
 
 def test_converged_default_run_draws_no_warning():
