@@ -27,7 +27,10 @@ the list iterate() runs, each timed inside a graph of its own: no launch cost), 
 device; also the whole iteration replayed from a
 captured graph (a CUDA graph, or Warp's CPU graph: no Python launch cost). Baseline in
 the same run: a plain device copy of one field (the memory-bandwidth floor of touching
-every point once).
+every point once); then the iteration's launches counted, and one launch of a one-thread
+kernel and one field's copy each timed inside a graph (the per-launch latency and the
+bandwidth yardstick without the host's launch: their sum over the launches is what the
+iteration's shape costs before any arithmetic).
 Cost: about two minutes on the 2-core CPU.
 
 ``--aeroelastic``: a coupled time step (aerowarp.aeroelastic: predicted q, q' to the
@@ -47,6 +50,8 @@ import warp as wp
 from aerowarp.case import parse_case
 from aerowarp.device import available_devices, init_warp
 from aerowarp.grid import build_grid
+from aerowarp.kernels import timestep as KT
+from aerowarp.kernels.tridiag import PartitionSolve
 from aerowarp.solver import FlowSolver
 from bench_tridiag import best_time  # the same timing rule in both benchmarks
 
@@ -114,6 +119,41 @@ def in_graph_times(s: FlowSolver, reps: int):
     return out
 
 
+def launch_floor(s: FlowSolver, reps: int, repeats: int = 20) -> dict:
+    """What an iteration's structure costs before any arithmetic: its launches counted
+    (kernels and device copies of one iterate()), the seconds of one launch of a one-thread
+    kernel and of one field's copy, each replayed ``repeats`` times from a graph (the
+    per-node latency and the in-graph bandwidth yardstick)."""
+    dev = s.device
+    count = [0]
+    originals = wp.launch, wp.launch_tiled, wp.copy
+
+    def counted(f):
+        def call(*a, **k):
+            count[0] += 1
+            return f(*a, **k)
+        return call
+    saved = s.save_state()
+    wp.launch, wp.launch_tiled, wp.copy = (counted(f) for f in originals)
+    try:
+        for _, fn in kernels_of(s):
+            fn()
+    finally:
+        wp.launch, wp.launch_tiled, wp.copy = originals
+    s.load_state(saved)
+    flag = wp.zeros(1, dtype=wp.int32, device=dev)
+
+    def graph_time(fn):
+        fn()
+        with wp.ScopedCapture(device=dev) as cap:
+            for _ in range(repeats):
+                fn()
+        return best_time(lambda: wp.capture_launch(cap.graph), reps, dev) / repeats
+    empty = graph_time(lambda: wp.launch(KT.set_flag_kernel, dim=1, inputs=[flag, 1], device=dev))
+    copy = graph_time(lambda: wp.copy(s.scratch, s.rhs))
+    return dict(launches=count[0], empty=empty, copy=copy)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--devices", default=None)
@@ -174,6 +214,8 @@ def main():
                  [("thomas lines", dict(pcr_axes="", partition_axes="",
                                         residual_max_registers=0)),
                   ("auto partition", dict()),   # the default: partitioned where lines are few
+                  # the partition's segments row by row (0.6.x) instead of loaded first
+                  ("partition row by row", dict(segment_in_registers=False)),
                   ("pcr x", dict(pcr_axes="x", partition_axes="")),
                   ("pcr xyz", dict(pcr_axes="xyz", partition_axes="")),
                   ("float32 lines", dict(pcr_axes="", partition_axes="",
@@ -232,7 +274,10 @@ def main():
             print(f"{gname}: grid {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = {n:,} points")
             replay = {}
             for form, kw in forms:
+                kw = dict(kw)
+                PartitionSolve.SEGMENT_IN_REGISTERS = kw.pop("segment_in_registers", True)
                 s = FlowSolver(case, grid, device=dev, **kw)
+                PartitionSolve.SEGMENT_IN_REGISTERS = True
                 s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
                 rows = [(name, t / n * 1e9) for name, t in in_graph_times(s, args.reps)]
                 total = sum(t for _, t in rows)
@@ -252,6 +297,15 @@ def main():
                 print(f"  {'graph replay':22s} {graph:9.3f}   ({graph * n * 1e-3:.1f} us per "
                       f"iteration, {graph / copy:.0f} field copies)")
                 print(f"  {'copy baseline':22s} {copy:9.3f}   (one field, wp.copy)")
+                floor = launch_floor(s, args.reps)
+                print(f"  {'launches':22s} {floor['launches']:9d}   (kernels and copies of an "
+                      f"iteration)")
+                print(f"  {'launch in a graph':22s} {floor['empty'] * 1e6:9.2f}   us (a one-thread "
+                      f"kernel; x {floor['launches']}: {floor['empty'] * floor['launches'] * 1e6:.1f}"
+                      f" us)")
+                print(f"  {'copy in a graph':22s} {floor['copy'] / n * 1e9:9.3f}   ns/point "
+                      f"({floor['copy'] * 1e6:.2f} us a field; the iteration: "
+                      f"{graph * 1e-9 * n / floor['copy']:.1f} of them)")
             base = next(iter(replay))
             for form, t in list(replay.items())[1:]:
                 print(f" graph replay: {base} {replay[base]:.3f}, {form} {t:.3f} ns/point: "
