@@ -77,6 +77,7 @@ vertical = 5
 dt = 0.4
 steady_steps = 300
 subiterations = 2
+first_guess = "old level"   # two sub-iterations: stable from the old level only
 [motion]
 kind = "plunge"
 amplitude = 0.01

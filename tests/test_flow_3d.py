@@ -74,7 +74,7 @@ def test_antisymmetric_motion_gives_antisymmetric_loads():
     y = np.broadcast_to(s.grid.y[None, :], x.shape)
     s.set_motion_shapes(y[None], np.zeros((1,) + x.shape))
     hist = wp.zeros((6, s.shape[1], 2), dtype=wp.float64, device=s.device)
-    s.set_time_step(0.1, subiterations=3)
+    s.set_time_step(0.1, subiterations=3, first_guess="old level")  # (the quadratic needs 6)
     for n in range(6):
         t = 0.1 * (n + 1)
         s.q.assign(np.array([0.01 * np.sin(t)]))

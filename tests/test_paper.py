@@ -142,7 +142,8 @@ def test_wing_body_twisting_loads_are_exactly_symmetric_or_antisymmetric(device)
         s.state.assign(base)
         s.start_from_rest()
         r = run_forced_motion(s, "mode", 0.002 * 0.3048, 0.2, cycles=1, steps_per_cycle=16,
-                              subiterations=2, mode_shape=(h[1], hx[1]))
+                              subiterations=2, first_guess="old level",
+                              mode_shape=(h[1], hx[1]))
         for load in (r.cl_harmonic, r.cm_harmonic):
             scale = np.abs(load).max()
             assert scale > 0.0
