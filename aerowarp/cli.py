@@ -163,8 +163,10 @@ def _print_run(case, summary, out, device) -> None:
                       f"(log decrement {_fmt_opt(m.get('log_decrement_damping_ratio'))})")
         ld = a["least_damped"]
         if ld is not None:
+            where = f" (strongest in {ld['strongest_in']})" if ld.get("strongest_in") else ""
             print(f"  least damped: zeta {ld['damping_ratio']:+.5f} at omega c/U "
-                  f"{ld['frequency']:.5f}: {'FLUTTER (growing)' if ld['flutter'] else 'stable'}"
+                  f"{ld['frequency']:.5f}{where}: "
+                  f"{'FLUTTER (growing)' if ld['flutter'] else 'stable'}"
                   f"; fit residual {a['identification']['fit_residual']:.2e}")
     print(f"wrote {out}/ ({', '.join(summary.get('files', []))}, figures) in "
           f"{summary['wall_seconds']:.1f} s on {device}")

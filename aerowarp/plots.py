@@ -297,6 +297,11 @@ def plot_response(path, history, equations, info: dict, title: str = "") -> Path
         if m.get("damping_ratio") is not None:
             label += (f": omega c/U = {m['frequency']:.4f} ({m['frequency_hz']:.3g} Hz), "
                       f"zeta = {m['damping_ratio']:+.4f}")
+            ld = info.get("least_damped")
+            if (ld is not None and m["frequency"] != ld["frequency"]
+                    and m.get("least_damped_amplitude") and m.get("amplitude")):
+                label += (f"; least-damped pole {m['least_damped_amplitude'] / m['amplitude']:.2g}"
+                          " of its amplitude")
         ax.set_title(label, fontsize=9, loc="left")
         ax.set_ylabel(f"q{i + 1}")
         ax.grid(alpha=0.3)
@@ -307,9 +312,11 @@ def plot_response(path, history, equations, info: dict, title: str = "") -> Path
                        "the fit)")
     ld = info.get("least_damped")
     verdict = "" if ld is None else (
-        f"least-damped zeta = {ld['damping_ratio']:+.4f}: "
+        f"least-damped zeta = {ld['damping_ratio']:+.4f} at omega c/U = {ld['frequency']:.4f}"
+        + (f" (strongest in {ld['strongest_in']})" if ld.get("strongest_in") else "") + ": "
         + ("GROWING (beyond flutter)" if ld["damping_ratio"] < 0 else "decaying"))
-    fig.suptitle(f"{title}: aeroelastic response. {verdict}", fontsize=10)
+    fig.suptitle(f"{title}: aeroelastic response" + (f"\n{verdict}" if verdict else ""),
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -146,3 +146,23 @@ def test_least_damped_mode_weighs_each_coordinate_by_its_generalized_mass():
     assert equal["least_damped"]["damping_ratio"] == pytest.approx(0.005, abs=1e-5)
     light = identify_response(t, q, order=4, weights=np.sqrt([1.0, 1e-2]))
     assert light["least_damped"]["damping_ratio"] == pytest.approx(0.02, abs=1e-5)
+
+
+def test_least_damped_pole_is_located_when_it_is_no_coordinates_dominant():
+    """Two coordinates both dominated by a pole at omega 0.2, zeta 0.02 (amplitudes 1 and
+    0.5) and carrying a weaker one at omega 0.5, zeta 0.005 (0.1 and 0.3): each row
+    reports the dominant pole, the least-damped one is the weaker pole, with its
+    amplitude in each coordinate and strongest in the second."""
+    from aerowarp.analysis.damping import identify_response
+    t = np.linspace(0.0, 400.0, 4001)
+    q = signal(t, [((1.0, 0.5), 0.2, 0.02, 0.0), ((0.1, 0.3), 0.5, 0.005, 0.7)], channels=2)
+    ident = identify_response(t, q, names=("bending", "torsion"), order=4)
+    for row in ident["modes"]:
+        assert row["damping_ratio"] == pytest.approx(0.02, abs=1e-6)
+    ld = ident["least_damped"]
+    assert ld["damping_ratio"] == pytest.approx(0.005, abs=1e-6)
+    assert ld["strongest_in"] == "torsion"
+    # the pencil's amplitude is that of the fitted window (the record after skip = 1/4)
+    decay = math.exp(-0.005 * 0.5 * t[1000])
+    np.testing.assert_allclose(ld["amplitude"], [0.1 * decay, 0.3 * decay], rtol=1e-4)
+    assert [r["least_damped_amplitude"] for r in ident["modes"]] == ld["amplitude"]

@@ -202,7 +202,10 @@ def identify_response(t, q, names=(), skip: float = 0.25, order: int | None = No
     (each scaled to unit RMS) gives the system's poles, order 2 n + 2 by default (n
     oscillatory pairs and two real aerodynamic lag poles); each coordinate reports its
     dominant pole, with the logarithmic decrement of that channel beside it, and the
-    system its least-damped pole (the flutter-critical one). ``weights`` (n,): each
+    system its least-damped pole (the flutter-critical one), with its amplitude in each
+    coordinate (also each mode row's ``least_damped_amplitude``) and the coordinate it is
+    strongest in (``strongest_in``, by sqrt(M_i) |q_i|): a coordinate's dominant pole
+    may be another one, so the least-damped pole can be the dominant of none. ``weights`` (n,): each
     coordinate's energy weight, sqrt of its generalized mass (default equal), for the
     strength of a pole (its velocity amplitude) in that choice."""
     t = np.asarray(t, dtype=float)
@@ -249,8 +252,16 @@ def identify_response(t, q, names=(), skip: float = 0.25, order: int | None = No
     w = np.ones(n) if weights is None else np.asarray(weights, dtype=float)
     p = fit.least_damped(scale=(rms * w)[use], velocity=True)
     if p is not None:
+        # where it shows: each coordinate's amplitude of it (a coordinate's panel reports its
+        # dominant pole, which may be another), the strongest by sqrt(M_i) |q_i|
+        k = next(k for k, pole in enumerate(fit.poles) if pole is p)
+        i = int(np.argmax(amp[k] * w))
         out["least_damped"] = {"frequency": p.frequency, "damping_ratio": p.damping_ratio,
-                               "growth_rate": p.growth_rate, "cycles": p.cycles}
+                               "growth_rate": p.growth_rate, "cycles": p.cycles,
+                               "amplitude": [float(a) for a in amp[k]],
+                               "strongest_in": names[i] if i < len(names) else f"q{i + 1}"}
+        for row, a in zip(out["modes"], amp[k]):
+            row["least_damped_amplitude"] = float(a)
     out["poles"] = [{"frequency": p.frequency, "damping_ratio": p.damping_ratio,
                      "amplitude": [float(a) for a in amp[k]]} for k, p in enumerate(fit.poles)]
     return out
