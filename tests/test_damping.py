@@ -166,3 +166,17 @@ def test_least_damped_pole_is_located_when_it_is_no_coordinates_dominant():
     decay = math.exp(-0.005 * 0.5 * t[1000])
     np.testing.assert_allclose(ld["amplitude"], [0.1 * decay, 0.3 * decay], rtol=1e-4)
     assert [r["least_damped_amplitude"] for r in ident["modes"]] == ld["amplitude"]
+
+
+def test_log_decrement_skips_the_wiggles_of_a_faster_weaker_component():
+    """A growing mode (omega 0.364, zeta -0.025, like the Isogai section's flutter branch)
+    with a faster, decaying one (omega 2.5, zeta 0.05, 0.3 of its amplitude) that puts
+    extra local extrema into the first cycles: the peaks taken at least 0.6 of the
+    dominant period apart give zeta within 3 % and omega within 3 % over the 7 cycles
+    (counting every local extremum gave 9 "cycles" and zeta -0.045)."""
+    t = np.linspace(0.0, 125.0, 3001)
+    y = signal(t, [(1.0, 0.364, -0.025, 0.0), (0.3, 2.5, 0.05, 0.3)])
+    zeta, omega, n = log_decrement(t, y)
+    assert zeta == pytest.approx(-0.025, rel=0.03)
+    assert omega == pytest.approx(0.364 * math.sqrt(1 - 0.025 ** 2), rel=0.03)
+    assert n == 7

@@ -154,14 +154,29 @@ def matrix_pencil(t, y, order: int | None = None, pencil: int | None = None,
     return out
 
 
-def _extrema(t, y, sign):
-    """Times and values of the interior local maxima of sign * y (parabolic fit)."""
+def _extrema(t, y, sign, distance: int = 1):
+    """Times and values of the interior local maxima of sign * y at least ``distance``
+    samples apart (scipy.signal.find_peaks), refined by a parabola through the samples
+    around each."""
+    from scipy.signal import find_peaks
     v = sign * y
-    i = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
+    i, _ = find_peaks(v, distance=max(int(distance), 1))
+    i = i[(i > 0) & (i < v.size - 1)]
     ym, y0, yp = v[i - 1], v[i], v[i + 1]
     den = ym - 2.0 * y0 + yp
     off = np.where(den != 0.0, 0.5 * (ym - yp) / np.where(den != 0.0, den, 1.0), 0.0)
     return t[i] + off * (t[1] - t[0]), sign * (y0 - 0.25 * (ym - yp) * off)
+
+
+def _dominant_period(t, y) -> float:
+    """Period of the largest peak of the record's spectrum (mean removed, Hann window,
+    zero-padded eightfold); inf when the record has no oscillation."""
+    dt = t[1] - t[0]
+    v = (y - y.mean()) * np.hanning(y.size)
+    spectrum = np.abs(np.fft.rfft(v, 8 * y.size))
+    f = np.fft.rfftfreq(8 * y.size, dt)
+    k = int(np.argmax(spectrum[1:])) + 1 if spectrum.size > 1 else 0
+    return math.inf if k == 0 or f[k] <= 0.0 else 1.0 / f[k]
 
 
 def log_decrement(t, y):
@@ -169,12 +184,16 @@ def log_decrement(t, y):
     peak-to-trough heights of ``y`` (a constant offset cancels):
     delta = the least-squares decay of ln(height) per cycle,
     zeta = delta / sqrt(4 pi^2 + delta^2), omega = 2 pi / the mean peak spacing; peaks
-    and troughs by parabolic interpolation of the samples around each. NaNs (and a
+    and troughs by parabolic interpolation of the samples around each, at least 0.6 of
+    the record's dominant period apart (the largest peak of its spectrum), so that the
+    wiggles of a faster, weaker component are not counted as cycles. NaNs (and a
     DampingWarning) with fewer than three cycles."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
-    tmax, vmax = _extrema(t, y, 1.0)
-    tmin, vmin = _extrema(t, y, -1.0)
+    period = _dominant_period(t, y) if y.size > 2 else math.inf
+    distance = 1 if not math.isfinite(period) else int(0.6 * period / (t[1] - t[0]))
+    tmax, vmax = _extrema(t, y, 1.0, distance)
+    tmin, vmin = _extrema(t, y, -1.0, distance)
     heights, times = [], []
     for tp, vp in zip(tmax, vmax):
         after = np.flatnonzero(tmin > tp)
