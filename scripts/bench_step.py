@@ -214,8 +214,8 @@ def main():
                  [("thomas lines", dict(pcr_axes="", partition_axes="",
                                         residual_max_registers=0)),
                   ("auto partition", dict()),   # the default: partitioned where lines are few
-                  # the partition's segments row by row (0.6.x) instead of loaded first
-                  ("partition row by row", dict(segment_in_registers=False)),
+                  # the partition's segments loaded first into registers
+                  ("partition in registers", dict(segment_in_registers=True)),
                   ("pcr x", dict(pcr_axes="x", partition_axes="")),
                   ("pcr xyz", dict(pcr_axes="xyz", partition_axes="")),
                   ("float32 lines", dict(pcr_axes="", partition_axes="",
@@ -275,9 +275,10 @@ def main():
             replay = {}
             for form, kw in forms:
                 kw = dict(kw)
-                PartitionSolve.SEGMENT_IN_REGISTERS = kw.pop("segment_in_registers", True)
+                default = PartitionSolve.SEGMENT_IN_REGISTERS
+                PartitionSolve.SEGMENT_IN_REGISTERS = kw.pop("segment_in_registers", default)
                 s = FlowSolver(case, grid, device=dev, **kw)
-                PartitionSolve.SEGMENT_IN_REGISTERS = True
+                PartitionSolve.SEGMENT_IN_REGISTERS = default
                 s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
                 rows = [(name, t / n * 1e9) for name, t in in_graph_times(s, args.reps)]
                 total = sum(t for _, t in rows)

@@ -126,7 +126,7 @@ def test_partitioned_lines_match_dense_solve(device, dtype, axis, shape, rows):
 @pytest.mark.parametrize("shape,rows", [((82, 3, 2), 8), ((41, 2, 3), 10), ((5, 33, 4), 2),
                                         ((1, 2, 3), 8)])
 def test_partition_segments_in_registers_equal_the_row_by_row_form(device, axis, shape, rows):
-    """A segment's rows loaded first into registers (the default) against each row loaded
+    """A segment's rows loaded first into registers against each row loaded
     in its step: the same arithmetic in the same order, so the same numbers to the bit on
     the CPU and to round-off on a GPU."""
     from aerowarp.kernels.tridiag import PartitionSolve

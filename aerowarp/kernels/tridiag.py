@@ -718,9 +718,10 @@ class PartitionSolve:
     :meth:`LinePlan.launch`'s arguments (``scratch`` unused). ``x`` may be ``d``."""
 
     kind = "partition"
-    # a segment's rows loaded first into registers (make_partition_kernels' ``rows``);
-    # False: each row loaded in its step (0.6.x)
-    SEGMENT_IN_REGISTERS = True
+    # a segment's rows loaded first into registers (make_partition_kernels' ``rows``; the
+    # same numbers, bitwise on the CPU); off until timed on a GPU (scripts/bench_step.py
+    # --forms 'auto partition,partition in registers'): each row loaded in its step (0.6.x)
+    SEGMENT_IN_REGISTERS = False
 
     def __init__(self, view_shape, dtype, device, rows: int = 8):
         self.view_shape = tuple(view_shape)
