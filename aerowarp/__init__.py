@@ -18,7 +18,7 @@ Examples opening with what they compute, the command and the cost: ``examples/``
 Warp is imported only by the flow side (``FlowSolver`` and what runs it, loaded on first
 use), so the case reader and the structure work without it.
 """
-__version__ = "0.7.0"
+__version__ = "0.7.1"
 
 from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .grid import Grid, GridError, build_grid  # noqa: E402
