@@ -25,14 +25,17 @@ from .kernels import anderson as KA
 # Tikhonov term of the normal equations, relative to their mean diagonal: the f_j
 # become nearly parallel as the march converges
 REGULARISATION = 1e-12
-# entries a thread of the inner products sums before its one atomic update
+# entries a thread of the inner products sums into its partial sum; on a GPU the
+# partial sums are then added in PRODUCT_LANES lanes, each in a fixed order
 PRODUCT_COUNT = 64
+PRODUCT_LANES = 64
 
 
 class AndersonMixing:
     """Anderson mixing of depth ``depth`` over the arrays ``fields`` (float64, contiguous;
     mixed together as one vector). History allocated at construction: 2 (depth + 1) + 1
-    copies of them.
+    copies of them. The inner products add their partial sums in a fixed order (no
+    atomics), so a march repeats to the bit on a GPU too.
 
     Use: :meth:`reset` at the start of a block whose map differs from the last ones'
     (and after the fields were put back); :meth:`update` after each block, which moves
@@ -62,6 +65,10 @@ class AndersonMixing:
         for f in self.flat:
             threads = (f.size + PRODUCT_COUNT - 1) // PRODUCT_COUNT
             self._layout.append((threads, 1, threads) if cuda else (threads, PRODUCT_COUNT, 1))
+        # the partial sums (a thread's), and on a GPU the lanes that add them, each field
+        self.partials = [zeros((self.rows, threads)) for threads, _, _ in self._layout]
+        self.lanes = ([zeros((self.rows, min(PRODUCT_LANES, threads)))
+                       for threads, _, _ in self._layout] if cuda else [None] * len(self.flat))
 
     def reset(self) -> None:
         """Forget the history; the fields as they are now start the next block."""
@@ -93,9 +100,16 @@ class AndersonMixing:
             wp.launch(KA.store_pair_kernel, dim=f.size, inputs=[f, x, fh, gh, s], device=dev)
         self.filled.append(s)
         self.products.zero_()
-        for fh, (threads, first, step) in zip(self.f_hist, self._layout):
+        for fh, (threads, first, step), part, lanes in zip(self.f_hist, self._layout,
+                                                          self.partials, self.lanes):
             wp.launch(KA.residual_products_kernel, dim=(threads, self.rows),
-                      inputs=[fh, s, PRODUCT_COUNT, first, step, self.products], device=dev)
+                      inputs=[fh, s, PRODUCT_COUNT, first, step, part], device=dev)
+            if lanes is not None:
+                wp.launch(KA.sum_lanes_kernel, dim=lanes.shape, inputs=[part, lanes],
+                          device=dev)
+                part = lanes
+            wp.launch(KA.add_sums_kernel, dim=self.rows, inputs=[part, self.products],
+                      device=dev)
         p = self.products.numpy()
         self.gram[s, :] = p
         self.gram[:, s] = p

@@ -19,11 +19,12 @@ def store_pair_kernel(g: wp.array(dtype=f64), x: wp.array(dtype=f64),
 
 @wp.kernel
 def residual_products_kernel(f_hist: wp.array2d(dtype=f64), row: int, count: int,
-                             first: int, step: int, out: wp.array(dtype=f64)):
-    """out[j] += sum over this thread's entries of f_row f_j; launched over (threads,
+                             first: int, step: int, partial: wp.array2d(dtype=f64)):
+    """partial[j, t] = sum over thread t's entries of f_row f_j; launched over (threads,
     rows): thread (t, j) takes the ``count`` entries t first + m step (contiguous runs on
     the CPU, first = count, step = 1; interleaved on a GPU, first = 1, step = threads, so
-    a warp's loads are coalesced)."""
+    a warp's loads are coalesced). No atomics: the sums are added in a fixed order
+    (:func:`sum_lanes_kernel`, :func:`add_sums_kernel`), so a run repeats to the bit."""
     t, j = wp.tid()
     n = f_hist.shape[1]
     s = f64(0.0)
@@ -31,7 +32,31 @@ def residual_products_kernel(f_hist: wp.array2d(dtype=f64), row: int, count: int
         i = t * first + m * step
         if i < n:
             s += f_hist[row, i] * f_hist[j, i]
-    wp.atomic_add(out, j, s)
+    partial[j, t] = s
+
+
+@wp.kernel
+def sum_lanes_kernel(partial: wp.array2d(dtype=f64), lanes: wp.array2d(dtype=f64)):
+    """lanes[j, l] = sum of partial[j, t] over t = l, l + L, l + 2 L, ... in that order
+    (L = lanes.shape[1]): the middle stage of the products on a GPU."""
+    j, l = wp.tid()
+    n = partial.shape[1]
+    L = lanes.shape[1]
+    s = f64(0.0)
+    for m in range((n - l + L - 1) // L):
+        s += partial[j, l + m * L]
+    lanes[j, l] = s
+
+
+@wp.kernel
+def add_sums_kernel(sums: wp.array2d(dtype=f64), out: wp.array(dtype=f64)):
+    """out[j] += sums[j, 0], sums[j, 1], ... one after the other (the order the CPU's
+    sequential atomic adds took before 0.7.1: the same numbers to the bit)."""
+    j = wp.tid()
+    s = out[j]
+    for t in range(sums.shape[1]):
+        s += sums[j, t]
+    out[j] = s
 
 
 @wp.kernel
