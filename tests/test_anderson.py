@@ -102,3 +102,38 @@ def test_mixing_terminates_like_gmres_on_a_linear_map(device):
 def test_depth_must_be_positive(device):
     with pytest.raises(ValueError, match="at least 1"):
         AndersonMixing([wp.zeros(3, dtype=wp.float64, device=device)], 0, device)
+
+
+@pytest.mark.parametrize("n", [1, 63, 64, 1000, 164_000])
+@pytest.mark.parametrize("layout", ["contiguous", "interleaved"])
+def test_inner_products_in_a_fixed_order(device, n, layout):
+    """The history's inner products f_row . f_j by the kernels of both layouts (contiguous
+    runs: the CPU's; interleaved, through 64 lanes: a GPU's), against NumPy's dot to 1e-13
+    of |f_row| |f_j|, and the same to the bit when repeated (no atomics: the restart test
+    failed on an H100 when they were atomic adds)."""
+    from aerowarp.anderson import PRODUCT_COUNT, PRODUCT_LANES
+    from aerowarp.kernels import anderson as KA
+    rows, row = 4, 2
+    rng = np.random.default_rng(n)
+    f = rng.standard_normal((rows, n))
+    f_hist = wp.array(f, dtype=wp.float64, device=device)
+    threads = (n + PRODUCT_COUNT - 1) // PRODUCT_COUNT
+    first, step = (PRODUCT_COUNT, 1) if layout == "contiguous" else (1, threads)
+    runs = []
+    for _ in range(2):
+        part = wp.zeros((rows, threads), dtype=wp.float64, device=device)
+        out = wp.zeros(rows, dtype=wp.float64, device=device)
+        wp.launch(KA.residual_products_kernel, dim=(threads, rows),
+                  inputs=[f_hist, row, PRODUCT_COUNT, first, step, part], device=device)
+        if layout == "interleaved":
+            lanes = wp.zeros((rows, min(PRODUCT_LANES, threads)), dtype=wp.float64,
+                             device=device)
+            wp.launch(KA.sum_lanes_kernel, dim=lanes.shape, inputs=[part, lanes],
+                      device=device)
+            part = lanes
+        wp.launch(KA.add_sums_kernel, dim=rows, inputs=[part, out], device=device)
+        runs.append(out.numpy())
+    ref = f @ f[row]
+    scale = np.linalg.norm(f, axis=1) * np.linalg.norm(f[row])
+    assert np.all(np.abs(runs[0] - ref) <= 1e-13 * scale)
+    assert np.array_equal(runs[0], runs[1])
