@@ -666,7 +666,8 @@ def _check_time(case: Case, fail) -> None:
             and tm.first_guess == "quadratic"):
         fail("time.subiterations", tm.subiterations, "with time.first_guess = 'quadratic' (the "
              f"default) take 0 (automatic) or at least {QUADRATIC_MIN_SUBITERATIONS} (a whole "
-             "cycle of the pseudo-time sequence): 1 to 5 grew without bound on the 2-D flat "
+             f"cycle of the pseudo-time sequence): 1 to {QUADRATIC_MIN_SUBITERATIONS - 1} grew "
+             "without bound on the 2-D flat "
              "plate (docs/validation/flow.md, section 6); or set time.first_guess = 'linear' or "
              "'old level'")
 

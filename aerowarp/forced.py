@@ -113,8 +113,10 @@ def subiteration_warning(ratio: float, time_step: TimeStep, subiterations: float
     if ratio > table[-1][0]:
         measured = (f"the largest measured ratio ({100 * table[-1][0]:.2g} %) left the unsteady "
                     f"lift {_lift_error(table[-1][1], table[-1][2])}")
+        beyond = ("; with the quadratic guess the plate's responses at ratios of 0.19 to 0.25 "
+                  "grew without bound" if guess == "quadratic" else "")
         return (head + f"on the 2-D flat plate, with the {guess} first guess, {measured}; this "
-                "ratio lies beyond what was measured. " + advice)
+                f"ratio lies beyond what was measured{beyond}. " + advice)
     mag, ph = _interpolate(table, ratio)
     return (head + f"on the 2-D flat plate, with the {guess} first guess, such a ratio leaves "
             f"the unsteady lift about {_lift_error(mag, ph)}. " + advice)

@@ -301,7 +301,7 @@ def plot_response(path, history, equations, info: dict, title: str = "") -> Path
             if (ld is not None and m["frequency"] != ld["frequency"]
                     and m.get("least_damped_amplitude") and m.get("amplitude")):
                 label += (f"; least-damped pole {m['least_damped_amplitude'] / m['amplitude']:.2g}"
-                          " of its amplitude")
+                          " of the dominant pole's amplitude")
         ax.set_title(label, fontsize=9, loc="left")
         ax.set_ylabel(f"q{i + 1}")
         ax.grid(alpha=0.3)

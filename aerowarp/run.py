@@ -317,7 +317,12 @@ def run_aeroelastic(case, solver, out, progress, restart=None, free=None, stop_a
                                          (history.rows - 1) % case.output.vtk_every == 0):
         snapshot()
     h = history.trimmed()
-    ident = identify_response(h.tau, h.q, names=cs.equations.names)
+    # the flutter sweep's weighting (flutter._identify): sqrt of a modal model's generalized
+    # masses, so a run names the least-damped pole the sweep would take
+    gm = getattr(cs.model, "generalized_masses", None)
+    weights = (np.sqrt(np.asarray(gm, float)) if gm is not None
+               and len(gm) == h.q.shape[1] else None)
+    ident = identify_response(h.tau, h.q, names=cs.equations.names, weights=weights)
     return ae, cs, free, history, ident
 
 

@@ -845,7 +845,8 @@ class FlowSolver:
                 and ts.first_guess == "quadratic"):
             warnings.warn(
                 f"{ts.subiterations} fixed sub-iterations a step from the quadratic first guess: "
-                f"on the 2-D flat plate 1 to 5 grew without bound (docs/validation/flow.md, "
+                f"on the 2-D flat plate 1 to {QUADRATIC_MIN_SUBITERATIONS - 1} grew without "
+                "bound (docs/validation/flow.md, "
                 f"section 6); take 0 (automatic), at least {QUADRATIC_MIN_SUBITERATIONS} (a whole "
                 "cycle of the pseudo-time sequence), or first_guess 'linear' or 'old level'",
                 stacklevel=2)

@@ -180,3 +180,18 @@ def test_log_decrement_skips_the_wiggles_of_a_faster_weaker_component():
     assert zeta == pytest.approx(-0.025, rel=0.03)
     assert omega == pytest.approx(0.364 * math.sqrt(1 - 0.025 ** 2), rel=0.03)
     assert n == 7
+
+
+@pytest.mark.parametrize("offset", ["none", "decaying"])
+def test_log_decrement_keeps_its_cycles_on_a_settling_offset(offset):
+    """One mode (omega 0.5, zeta 0.02, 15 cycles) with or without a decaying offset
+    2 exp(-t/60) (a static deflection settling): the spectrum's dominant period is the
+    mode's, not the offset's leakage into the lowest frequencies (found by review: a
+    period of most of the record left 2 cycles and NaN), so all 15 cycles are used and
+    zeta is within 4 %."""
+    t = np.linspace(0.0, 200.0, 2001)
+    y = signal(t, [(1.0, 0.5, 0.02, 0.0)]) + (2.0 * np.exp(-t / 60.0) if offset != "none" else 0.0)
+    zeta, omega, n = log_decrement(t, y)
+    assert n == 15
+    assert zeta == pytest.approx(0.02, rel=0.04)
+    assert omega == pytest.approx(0.5 * math.sqrt(1 - 0.02 ** 2), rel=2e-3)

@@ -369,3 +369,10 @@ def test_quadratic_first_guess_takes_fewer_sub_iterations_to_a_closer_answer():
     assert subs["quadratic"] < 0.85 * subs["old level"], subs
     assert err["quadratic"] < err["old level"], err
     assert err["old level"] < 2e-2    # both near the converged history at 1e-3
+
+
+def test_quadratic_minimum_is_one_cycle_of_the_pseudo_time_sequence():
+    """case.QUADRATIC_MIN_SUBITERATIONS is a whole cycle of the solver's sequence."""
+    from aerowarp.case import QUADRATIC_MIN_SUBITERATIONS
+    from aerowarp.solver import FlowSolver
+    assert QUADRATIC_MIN_SUBITERATIONS == FlowSolver.STEADY_COUNT

@@ -169,14 +169,18 @@ def _extrema(t, y, sign, distance: int = 1):
 
 
 def _dominant_period(t, y) -> float:
-    """Period of the largest peak of the record's spectrum (mean removed, Hann window,
-    zero-padded eightfold); inf when the record has no oscillation."""
+    """Period of the largest peak of the record's spectrum (a straight line through the
+    record removed, Hann window, zero-padded eightfold), among periods of at most a third
+    of the record (a settling offset or a drift leaks into the lowest frequencies); inf
+    when there is none."""
     dt = t[1] - t[0]
-    v = (y - y.mean()) * np.hanning(y.size)
-    spectrum = np.abs(np.fft.rfft(v, 8 * y.size))
+    v = y - np.polyval(np.polyfit(t, y, 1), t)
+    spectrum = np.abs(np.fft.rfft(v * np.hanning(y.size), 8 * y.size))
     f = np.fft.rfftfreq(8 * y.size, dt)
-    k = int(np.argmax(spectrum[1:])) + 1 if spectrum.size > 1 else 0
-    return math.inf if k == 0 or f[k] <= 0.0 else 1.0 / f[k]
+    usable = f >= 3.0 / (t[-1] - t[0])
+    if not np.any(usable) or not np.any(spectrum[usable] > 0.0):
+        return math.inf
+    return 1.0 / f[usable][int(np.argmax(spectrum[usable]))]
 
 
 def log_decrement(t, y):
@@ -223,7 +227,7 @@ def identify_response(t, q, names=(), skip: float = 0.25, order: int | None = No
     dominant pole, with the logarithmic decrement of that channel beside it, and the
     system its least-damped pole (the flutter-critical one), with its amplitude in each
     coordinate (also each mode row's ``least_damped_amplitude``) and the coordinate it is
-    strongest in (``strongest_in``, by sqrt(M_i) |q_i|): a coordinate's dominant pole
+    strongest in (``strongest_in``, by the same weights times |q_i|): a coordinate's dominant pole
     may be another one, so the least-damped pole can be the dominant of none. ``weights`` (n,): each
     coordinate's energy weight, sqrt of its generalized mass (default equal), for the
     strength of a pole (its velocity amplitude) in that choice."""
