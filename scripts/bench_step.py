@@ -51,7 +51,6 @@ from aerowarp.case import parse_case
 from aerowarp.device import available_devices, init_warp
 from aerowarp.grid import build_grid
 from aerowarp.kernels import timestep as KT
-from aerowarp.kernels.tridiag import PartitionSolve
 from aerowarp.solver import FlowSolver
 from bench_tridiag import best_time  # the same timing rule in both benchmarks
 
@@ -214,8 +213,6 @@ def main():
                  [("thomas lines", dict(pcr_axes="", partition_axes="",
                                         residual_max_registers=0)),
                   ("auto partition", dict()),   # the default: partitioned where lines are few
-                  # the partition's segments loaded first into registers
-                  ("partition in registers", dict(segment_in_registers=True)),
                   ("pcr x", dict(pcr_axes="x", partition_axes="")),
                   ("pcr xyz", dict(pcr_axes="xyz", partition_axes="")),
                   ("float32 lines", dict(pcr_axes="", partition_axes="",
@@ -274,11 +271,7 @@ def main():
             print(f"{gname}: grid {grid.shape[0]} x {grid.shape[1]} x {grid.shape[2]} = {n:,} points")
             replay = {}
             for form, kw in forms:
-                kw = dict(kw)
-                default = PartitionSolve.SEGMENT_IN_REGISTERS
-                PartitionSolve.SEGMENT_IN_REGISTERS = kw.pop("segment_in_registers", default)
                 s = FlowSolver(case, grid, device=dev, **kw)
-                PartitionSolve.SEGMENT_IN_REGISTERS = default
                 s.steady(max_iterations=60, tolerance=1e-30, check_every=60)
                 rows = [(name, t / n * 1e9) for name, t in in_graph_times(s, args.reps)]
                 total = sum(t for _, t in rows)

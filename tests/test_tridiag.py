@@ -123,33 +123,6 @@ def test_partitioned_lines_match_dense_solve(device, dtype, axis, shape, rows):
 
 
 @pytest.mark.parametrize("axis", [0, 1, 2])
-@pytest.mark.parametrize("shape,rows", [((82, 3, 2), 8), ((41, 2, 3), 10), ((5, 33, 4), 2),
-                                        ((1, 2, 3), 8)])
-def test_partition_segments_in_registers_equal_the_row_by_row_form(device, axis, shape, rows):
-    """A segment's rows loaded first into registers against each row loaded
-    in its step: the same arithmetic in the same order, so the same numbers to the bit on
-    the CPU and to round-off on a GPU."""
-    from aerowarp.kernels.tridiag import PartitionSolve
-    a, b, c, d = random_systems(shape, seed=60 + axis)
-    out = {}
-    for registers in (True, False):
-        arrays = [wp.array(q, dtype=wp.float64, device=device) for q in (a, b, c, d)]
-        saved = PartitionSolve.SEGMENT_IN_REGISTERS
-        PartitionSolve.SEGMENT_IN_REGISTERS = registers
-        try:
-            solve_lines(*arrays, arrays[3], None, axis, method="partition", rows=rows)
-        finally:
-            PartitionSolve.SEGMENT_IN_REGISTERS = saved
-        out[registers] = arrays[3].numpy()
-    ref = dense_solution(a, b, c, d, axis)
-    assert np.max(np.abs(out[True] - ref)) <= 1e-12 * np.max(np.abs(ref))
-    if wp.get_device(device).is_cpu:
-        assert np.array_equal(out[True], out[False])
-    else:
-        assert np.max(np.abs(out[True] - out[False])) <= 1e-14 * np.max(np.abs(ref))
-
-
-@pytest.mark.parametrize("axis", [0, 1, 2])
 @pytest.mark.parametrize("shape", [(6, 5, 7), (6, 5, 16)])  # scalar lanes; CPU vectors
 def test_in_place_solution(device, axis, shape):
     a, b, c, d = random_systems(shape, seed=10 + axis)

@@ -506,7 +506,7 @@ class PCRSolve:
 
 # ---------------------------------------------------------------- partitioned lines
 @functools.cache
-def make_partition_kernels(dtype, segments: int, source=stored_source, rows: int = 0):
+def make_partition_kernels(dtype, segments: int, source=stored_source):
     """The three kernels of a partitioned line solve (Wang's partition method, a GPU form).
 
     A line of n rows is cut into ``segments`` segments of L = ceil(n / segments) rows
@@ -519,11 +519,6 @@ def make_partition_kernels(dtype, segments: int, source=stored_source, rows: int
     1. ``segment``, a thread a (line, segment): Thomas through the interior with the three
        right sides (one reciprocal a row); y into ``x``, alpha into ``alpha``, beta into
        ``cp`` (the forward sweep's c' there first). The chain is 2 L long, not 2 n.
-       With ``rows`` (L, known when the kernels are built) the segment's rows are all loaded
-       first, into registers, so their loads are in flight together; the recurrences run
-       there and the results are stored at the end (the same arithmetic in the same
-       order: the same numbers). With ``rows`` 0 each row is loaded in its step and the
-       backward pass reads the forward pass's stores back.
     2. ``reduced``, a thread a line: the interface rows, with the interiors substituted,
        form a tridiagonal system in X (a Schur complement: diagonally dominant where the
        line's matrix is): A_s = a_t alpha_{t-1}, B_s = b_t + a_t beta_{t-1} +
@@ -587,75 +582,6 @@ def make_partition_kernels(dtype, segments: int, source=stored_source, rows: int
             alpha[o, m, r] = al_next
             cp[o, m, r] = be_next
 
-    R = int(rows)
-    seg_rows = lane_vector(dtype, max(R, 1))
-
-    def segment_registers(src: Struct, d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype),
-                          cp: wp.array3d(dtype=dtype), alpha: wp.array3d(dtype=dtype),
-                          rows: int):
-        o, s, r = wp.tid()
-        n = d.shape[1]
-        lo = s * rows
-        if lo >= n:
-            return
-        last = lo + rows >= n
-        e = wp.min(lo + rows, n) - 1     # the last interior row
-        if not last:
-            e = e - 1
-        count = e - lo + 1
-        A = seg_rows()
-        B = seg_rows()
-        C = seg_rows()
-        D = seg_rows()
-        for q in range(wp.static(R)):     # every row's loads first, all in flight
-            if q < count:
-                a, b, c = abc(src, o, lo + q, r)
-                A[q] = a
-                B[q] = b
-                C[q] = c
-                D[q] = d[o, lo + q, r]
-        c_prev = zero
-        y_prev = zero
-        al_prev = zero
-        for q in range(wp.static(R)):     # forward: c' into C, y into D, alpha into B
-            if q < count:
-                if q == 0:
-                    rcp = one / B[q]
-                    y_prev = D[q] * rcp
-                    al_prev = zero
-                    if s > 0:
-                        al_prev = -A[q] * rcp
-                else:
-                    rcp = one / (B[q] - A[q] * c_prev)
-                    y_prev = (D[q] - A[q] * y_prev) * rcp
-                    al_prev = -A[q] * al_prev * rcp
-                c_prev = C[q] * rcp
-                C[q] = c_prev
-                D[q] = y_prev
-                B[q] = al_prev
-        be_next = zero
-        if not last:
-            be_next = -c_prev
-        y_next = y_prev
-        al_next = al_prev
-        for qq in range(wp.static(R)):    # backward: beta into A
-            q = R - 1 - qq
-            if q == count - 1:
-                A[q] = be_next
-            elif q < count - 1:
-                cm = C[q]
-                y_next = D[q] - cm * y_next
-                al_next = B[q] - cm * al_next
-                be_next = -cm * be_next
-                D[q] = y_next
-                B[q] = al_next
-                A[q] = be_next
-        for q in range(wp.static(R)):
-            if q < count:
-                cp[o, lo + q, r] = A[q]
-                x[o, lo + q, r] = D[q]
-                alpha[o, lo + q, r] = B[q]
-
     def reduced(src: Struct, d: wp.array3d(dtype=dtype), x: wp.array3d(dtype=dtype),
                 cp: wp.array3d(dtype=dtype), alpha: wp.array3d(dtype=dtype), rows: int):
         o, r = wp.tid()
@@ -704,10 +630,10 @@ def make_partition_kernels(dtype, segments: int, source=stored_source, rows: int
             v = v + cp[o, m, r] * x[o, t, r]
         x[o, m, r] = v
 
-    key = f"{abc.key}_{dtype.__name__}_s{S}" + (f"_r{R}" if R else "")
+    key = f"{abc.key}_{dtype.__name__}_s{S}"
     return tuple(wp.kernel(f, name=f"partition_{f.__name__}_{key}", module="unique",
                            module_options=_MODULE_OPTIONS)
-                 for f in (segment_registers if R else segment, reduced, combine))
+                 for f in (segment, reduced, combine))
 
 
 class PartitionSolve:
@@ -718,10 +644,6 @@ class PartitionSolve:
     :meth:`LinePlan.launch`'s arguments (``scratch`` unused). ``x`` may be ``d``."""
 
     kind = "partition"
-    # a segment's rows loaded first into registers (make_partition_kernels' ``rows``; the
-    # same numbers, bitwise on the CPU); off until timed on a GPU (scripts/bench_step.py
-    # --forms 'auto partition,partition in registers'): each row loaded in its step (0.6.x)
-    SEGMENT_IN_REGISTERS = False
 
     def __init__(self, view_shape, dtype, device, rows: int = 8):
         self.view_shape = tuple(view_shape)
@@ -732,7 +654,6 @@ class PartitionSolve:
             raise ValueError(f"rows (a segment's rows) must be an int >= 2, got {rows!r}")
         self.rows = min(int(rows), max(n, 2))
         self.segments = max(2, -(-n // self.rows))
-        self.segment_in_registers = bool(self.SEGMENT_IN_REGISTERS)
         self.cp, self.alpha = (wp.empty(self.view_shape, dtype=dtype, device=self.device)
                                for _ in range(2))
 
@@ -740,8 +661,7 @@ class PartitionSolve:
         return line_view_array
 
     def launch(self, src, d, x, scratch=None, source=stored_source) -> None:
-        seg, red, comb = make_partition_kernels(
-            self.dtype, self.segments, source, self.rows if self.segment_in_registers else 0)
+        seg, red, comb = make_partition_kernels(self.dtype, self.segments, source)
         n_outer, n, n_inner = self.view_shape
         args = [d, x, self.cp, self.alpha, self.rows]
         wp.launch(seg, dim=(n_outer, self.segments, n_inner), inputs=[src, *args],
