@@ -850,12 +850,17 @@ class FlowSolver:
                 f"section 6); take 0 (automatic), at least {QUADRATIC_MIN_SUBITERATIONS} (a whole "
                 "cycle of the pseudo-time sequence), or first_guess 'linear' or 'old level'",
                 stacklevel=2)
+        self._apply_time_step(ts)
+        return ts
+
+    def _apply_time_step(self, ts: TimeStep) -> None:
+        """Write ``ts``'s weights and pseudo-time sequence (a steady march puts the step
+        back this way, without set_time_step's warnings again)."""
         self.time_step = ts
         pseudo = [math.inf] if ts.scheme == "af" else self.adi_parameters()
         self._write_scheme(BDF2, ts.dt, 0.0, pseudo, first=BDF1,
                            predict=FIRST_GUESSES[ts.first_guess] if ts.scheme == "dual" else 0)
         self._graphs.pop("step", None)
-        return ts
 
     def start_from_rest(self) -> None:
         """Make the current state the whole past (the flow was at rest in it before tau):
@@ -1156,7 +1161,7 @@ class FlowSolver:
         finally:
             self.start_from_rest()
             if self.time_step is not None:  # back to the unsteady scheme
-                self.set_time_step(**vars(self.time_step))
+                self._apply_time_step(self.time_step)
 
     def _steady_mixing(self):
         """A steady march's :class:`~aerowarp.anderson.AndersonMixing` of phi, Gamma and

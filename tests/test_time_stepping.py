@@ -376,3 +376,15 @@ def test_quadratic_minimum_is_one_cycle_of_the_pseudo_time_sequence():
     from aerowarp.case import QUADRATIC_MIN_SUBITERATIONS
     from aerowarp.solver import FlowSolver
     assert QUADRATIC_MIN_SUBITERATIONS == FlowSolver.STEADY_COUNT
+
+
+def test_steady_march_puts_a_flagged_time_step_back_without_warning_again():
+    """set_time_step warns once for 3 fixed sub-iterations from the quadratic guess; a
+    steady march afterwards puts that step back (the same TimeStep) with no second warning."""
+    s = plate()
+    with pytest.warns(UserWarning, match="grew without bound"):
+        ts = s.set_time_step(0.1, subiterations=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s.steady(max_iterations=20, tolerance=1e-30)
+    assert s.time_step == ts
